@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(formation_firmware VERSION 0.1.0 LANGUAGES C CXX ASM)
+
+# C++20: two's-complement conversions and arithmetic right shift of negative
+# values are defined behaviour there, and the bit-exact fixed point relies on it.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(Warnings)
+
+# FORMATION_TARGET is set by the toolchain files for Cortex-M builds.
+if(FORMATION_TARGET)
+  message(STATUS "formation: cross build for ${FORMATION_CPU}")
+else()
+  message(STATUS "formation: host build")
+endif()
+
+add_subdirectory(firmware)
+add_subdirectory(hal)
+if(NOT FORMATION_TARGET)
+  enable_testing()
+  add_subdirectory(host_sim)
+  add_subdirectory(tests)
+else()
+  enable_testing()
+  add_subdirectory(tests/target)
+endif()

@@ -1,0 +1,225 @@
+// Fixed-point arithmetic for the formation controller core.
+//
+// Contract (the whole header is the specification):
+//  - Q<F>   : a signed 32-bit two's-complement number with F fraction bits;
+//             value = raw / 2^F. Range [-2^(31-F), 2^(31-F) - 2^-F], resolution 2^-F.
+//  - Wide<F>: a signed 64-bit accumulator with F fraction bits, for sums of products
+//             that are rounded once (multiply-accumulate).
+//  - Pos    : an absolute position, signed 64-bit with 32 fraction bits (Q31.32):
+//             range +-2.1e9 units, resolution 2.3e-10 units. Absolute positions are
+//             only ever added to and subtracted from each other; their differences
+//             are narrowed to a 32-bit Q<F> with saturation, so relative quantities
+//             keep full 32-bit resolution however far the formation has travelled.
+//  - Every operation saturates at the type's limits instead of overflowing: no
+//    signed-overflow undefined behaviour is reachable from any input.
+//  - Rounding is round-half-up (add half an LSB, arithmetic shift right), which is
+//    defined in C++20 for negative values and identical on host and Cortex-M.
+//  - No heap, no exceptions, no floating point: conversion from floating point lives
+//    in host_convert.hpp, which only host code may include.
+//  - Cost: add/sub/compare a few instructions; mul one 32x32->64 multiply (UMULL/SMULL
+//    on Cortex-M3/M4, a short library call on Cortex-M0) plus shift and clamp. Nothing
+//    here divides.
+#pragma once
+
+#include <compare>
+#include <cstdint>
+#include <limits>
+
+namespace fx {
+
+// ---------------------------------------------------------------- saturation helpers
+
+/// Clamp a 64-bit value into int32_t.
+[[nodiscard]] constexpr std::int32_t sat32(std::int64_t v) noexcept {
+  if (v > std::numeric_limits<std::int32_t>::max()) return std::numeric_limits<std::int32_t>::max();
+  if (v < std::numeric_limits<std::int32_t>::min()) return std::numeric_limits<std::int32_t>::min();
+  return static_cast<std::int32_t>(v);
+}
+
+/// Saturating 64-bit addition.
+[[nodiscard]] constexpr std::int64_t add_sat64(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  if (__builtin_add_overflow(a, b, &r)) {
+    return (b > 0) ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  }
+  return r;
+}
+
+/// Saturating 64-bit subtraction.
+[[nodiscard]] constexpr std::int64_t sub_sat64(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  if (__builtin_sub_overflow(a, b, &r)) {
+    return (b < 0) ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
+  }
+  return r;
+}
+
+/// Arithmetic shift of a 64-bit value by `shift` bits: right with round-half-up when
+/// shift > 0, left with saturation when shift < 0.
+[[nodiscard]] constexpr std::int64_t shift_round64(std::int64_t v, int shift) noexcept {
+  if (shift > 0) {
+    if (shift >= 63) return v < 0 ? -1 : 0;
+    const std::int64_t half = std::int64_t{1} << (shift - 1);
+    return add_sat64(v, half) >> shift;
+  }
+  if (shift < 0) {
+    const int s = -shift;
+    if (s >= 63) return v == 0 ? 0 : (v > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min());
+    const std::int64_t lim = std::numeric_limits<std::int64_t>::max() >> s;
+    if (v > lim) return std::numeric_limits<std::int64_t>::max();
+    if (v < -lim - 1) return std::numeric_limits<std::int64_t>::min();
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(v) << s);
+  }
+  return v;
+}
+
+// ---------------------------------------------------------------- Q<F>
+
+template <int F>
+struct Q {
+  static_assert(F >= 0 && F <= 30, "Q<F>: fraction bits must be in [0, 30]");
+  static constexpr int frac_bits = F;
+  using raw_type = std::int32_t;
+
+  std::int32_t raw{0};
+
+  [[nodiscard]] static constexpr Q from_raw(std::int32_t r) noexcept { Q q; q.raw = r; return q; }
+  [[nodiscard]] static constexpr Q zero() noexcept { return from_raw(0); }
+  [[nodiscard]] static constexpr Q max() noexcept { return from_raw(std::numeric_limits<std::int32_t>::max()); }
+  [[nodiscard]] static constexpr Q min() noexcept { return from_raw(std::numeric_limits<std::int32_t>::min()); }
+  [[nodiscard]] static constexpr Q lsb() noexcept { return from_raw(1); }
+  /// 1.0 (saturates to max() where 1.0 is not representable, i.e. F == 31 is excluded).
+  [[nodiscard]] static constexpr Q one() noexcept { return from_raw(sat32(std::int64_t{1} << F)); }
+  /// Integer value, saturated.
+  [[nodiscard]] static constexpr Q from_int(std::int32_t i) noexcept {
+    return from_raw(sat32(static_cast<std::int64_t>(i) * (std::int64_t{1} << F)));
+  }
+  /// Ratio num/den computed at compile time (for constants), rounded to nearest.
+  [[nodiscard]] static consteval Q ratio(std::int64_t num, std::int64_t den) {
+    const std::int64_t scaled = num * (std::int64_t{1} << F);
+    const std::int64_t q = (scaled >= 0) == (den > 0) ? (scaled + den / 2) / den : (scaled - den / 2) / den;
+    return from_raw(sat32(q));
+  }
+
+  /// Convert to another Q format: rounds when losing bits, saturates when the value
+  /// does not fit.
+  template <int G>
+  [[nodiscard]] constexpr Q<G> as() const noexcept {
+    return Q<G>::from_raw(sat32(shift_round64(raw, F - G)));
+  }
+
+  friend constexpr bool operator==(Q a, Q b) noexcept { return a.raw == b.raw; }
+  friend constexpr auto operator<=>(Q a, Q b) noexcept { return a.raw <=> b.raw; }
+
+  friend constexpr Q operator+(Q a, Q b) noexcept {
+    return from_raw(sat32(static_cast<std::int64_t>(a.raw) + b.raw));
+  }
+  friend constexpr Q operator-(Q a, Q b) noexcept {
+    return from_raw(sat32(static_cast<std::int64_t>(a.raw) - b.raw));
+  }
+  friend constexpr Q operator-(Q a) noexcept { return from_raw(sat32(-static_cast<std::int64_t>(a.raw))); }
+  constexpr Q& operator+=(Q b) noexcept { return *this = *this + b; }
+  constexpr Q& operator-=(Q b) noexcept { return *this = *this - b; }
+  /// Same-format product, rounded and saturated.
+  friend constexpr Q operator*(Q a, Q b) noexcept {
+    return from_raw(sat32(shift_round64(static_cast<std::int64_t>(a.raw) * b.raw, F)));
+  }
+};
+
+/// Product of two Q numbers in any formats, delivered in format R (rounded, saturated).
+template <int R, int A, int B>
+[[nodiscard]] constexpr Q<R> mul(Q<A> a, Q<B> b) noexcept {
+  return Q<R>::from_raw(sat32(shift_round64(static_cast<std::int64_t>(a.raw) * b.raw, A + B - R)));
+}
+
+/// Multiply by 2^n (n may be negative), rounded and saturated.
+template <int F>
+[[nodiscard]] constexpr Q<F> scale_pow2(Q<F> a, int n) noexcept {
+  return Q<F>::from_raw(sat32(shift_round64(a.raw, -n)));
+}
+
+template <int F>
+[[nodiscard]] constexpr Q<F> abs(Q<F> a) noexcept { return a.raw < 0 ? -a : a; }
+
+template <int F>
+[[nodiscard]] constexpr Q<F> clamp(Q<F> v, Q<F> lo, Q<F> hi) noexcept {
+  return v < lo ? lo : (hi < v ? hi : v);
+}
+
+// ---------------------------------------------------------------- Wide<F>
+
+/// 64-bit accumulator with F fraction bits; sums products exactly and rounds once.
+template <int F>
+struct Wide {
+  static_assert(F >= 0 && F <= 62, "Wide<F>: fraction bits must be in [0, 62]");
+  std::int64_t raw{0};
+
+  [[nodiscard]] static constexpr Wide from_raw(std::int64_t r) noexcept { Wide w; w.raw = r; return w; }
+
+  /// Accumulate the exact product a*b, whose format A+B must equal F.
+  template <int A, int B>
+  constexpr Wide& mac(Q<A> a, Q<B> b) noexcept {
+    static_assert(A + B == F, "Wide::mac: product format must equal the accumulator format");
+    raw = add_sat64(raw, static_cast<std::int64_t>(a.raw) * b.raw);
+    return *this;
+  }
+  /// Accumulate a Q value, aligned to F.
+  template <int A>
+  constexpr Wide& add(Q<A> a) noexcept {
+    raw = add_sat64(raw, shift_round64(a.raw, A - F));
+    return *this;
+  }
+  /// Round and saturate into Q<R>.
+  template <int R>
+  [[nodiscard]] constexpr Q<R> narrow() const noexcept {
+    return Q<R>::from_raw(sat32(shift_round64(raw, F - R)));
+  }
+};
+
+// ---------------------------------------------------------------- Pos
+
+/// Absolute position, Q31.32 in 64 bits (see the header comment for range).
+struct Pos {
+  static constexpr int frac_bits = 32;
+  std::int64_t raw{0};
+
+  [[nodiscard]] static constexpr Pos from_raw(std::int64_t r) noexcept { Pos p; p.raw = r; return p; }
+  /// Widen a Q value to an absolute position (exact).
+  template <int F>
+  [[nodiscard]] static constexpr Pos from(Q<F> q) noexcept {
+    return from_raw(shift_round64(q.raw, F - frac_bits));
+  }
+
+  friend constexpr bool operator==(Pos a, Pos b) noexcept { return a.raw == b.raw; }
+  friend constexpr auto operator<=>(Pos a, Pos b) noexcept { return a.raw <=> b.raw; }
+
+  /// Move by a relative amount (saturating).
+  template <int F>
+  [[nodiscard]] constexpr Pos plus(Q<F> d) const noexcept { return from_raw(add_sat64(raw, shift_round64(d.raw, F - frac_bits))); }
+  [[nodiscard]] constexpr Pos plus(Pos d) const noexcept { return from_raw(add_sat64(raw, d.raw)); }
+  [[nodiscard]] constexpr Pos minus(Pos d) const noexcept { return from_raw(sub_sat64(raw, d.raw)); }
+};
+
+/// The difference a - b of two absolute positions, narrowed to Q<F> (rounded,
+/// saturated). This is how every spacing error is formed.
+template <int F>
+[[nodiscard]] constexpr Q<F> delta(Pos a, Pos b) noexcept {
+  return Q<F>::from_raw(sat32(shift_round64(sub_sat64(a.raw, b.raw), Pos::frac_bits - F)));
+}
+
+// ---------------------------------------------------------------- the project's formats
+//
+// One format per physical kind keeps products predictable. Units are whatever the
+// configuration uses consistently (DU/TU in the paper's nondimensional runs, m/s in
+// the UAV case). See docs/design.md, "Numeric formats".
+using Dist  = Q<16>;  ///< relative distance, spacing error: +-32768 units, 1.5e-5 resolution
+using Vel   = Q<16>;  ///< velocity component: +-32768 units/s
+using Accel = Q<16>;  ///< acceleration: +-32768 units/s^2
+using Gain  = Q<16>;  ///< control gains and filter rates: +-32768, 1.5e-5 resolution
+using Coef  = Q<30>;  ///< dimensionless coefficients in (-2, 2): discretisation factors
+using Unit  = Q<30>;  ///< unit-vector components (cos, sin): [-1, 1], 9.3e-10 resolution
+using Angle = Q<29>;  ///< angle in radians: +-4 (covers +-pi), 1.9e-9 rad resolution
+using Rate  = Q<16>;  ///< turn rate, rad/s
+using Time  = Q<16>;  ///< short durations (control period): 1.5e-5 s resolution
+
+}  // namespace fx

@@ -1,0 +1,14 @@
+# Hardware abstraction: interfaces (include/), Linux SocketCAN adapter, test fake,
+# and the STM32F4 bxCAN register-level driver.
+add_library(formation_hal_api INTERFACE)
+target_include_directories(formation_hal_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+set(_hal_dirs fake stm32f4)
+if(NOT FORMATION_TARGET)
+  list(APPEND _hal_dirs linux)
+endif()
+foreach(dir ${_hal_dirs})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,44 @@
+#include "world/metrics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace sim {
+
+FormationMetrics::FormationMetrics(std::vector<int> lead, std::vector<double> desired, double tolerance)
+    : lead_(std::move(lead)), desired_(std::move(desired)), tol_(tolerance), spacing_err_(lead_.size(), 0.0) {
+  if (desired_.size() != lead_.size()) throw std::invalid_argument("FormationMetrics: lead and desired sizes differ");
+  for (std::size_t i = 0; i < lead_.size(); ++i) {
+    if (lead_[i] >= static_cast<int>(lead_.size())) throw std::invalid_argument("FormationMetrics: lead index out of range");
+  }
+}
+
+void FormationMetrics::observe(double t, const std::vector<Vec2>& p) {
+  if (p.size() != lead_.size()) throw std::invalid_argument("FormationMetrics::observe: wrong number of positions");
+  ++samples_;
+  bool inside = true;
+  worst_rel_ = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double d = std::hypot(p[i].x - p[j].x, p[i].y - p[j].y);
+      if (d < min_sep_) {
+        min_sep_ = d;
+        min_sep_t_ = t;
+      }
+    }
+    if (lead_[i] < 0) continue;
+    const Vec2 q = p[static_cast<std::size_t>(lead_[i])];
+    const double err = std::hypot(p[i].x - q.x, p[i].y - q.y) - desired_[i];
+    spacing_err_[i] = err;
+    const double rel = desired_[i] > 0 ? std::fabs(err) / desired_[i] : std::fabs(err);
+    if (rel > worst_rel_) worst_rel_ = rel;
+    if (rel > tol_) inside = false;
+  }
+  if (!inside) {
+    inside_since_.reset();
+  } else if (!inside_since_) {
+    inside_since_ = t;
+  }
+}
+
+}  // namespace sim

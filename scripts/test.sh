@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# The whole test suite: host unit and integration tests, the same suite under
+# ASan+UBSan, and the cross-compiled target images under qemu-system-arm.
+# Installs what it needs on Debian 12 (as root), builds incrementally, runs ctest.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/deps.sh
+formation_install_deps
+
+presets=(host host-sanitize cortex-m4f cortex-m0plus)
+for p in "${presets[@]}"; do
+  echo "=== configure + build: $p"
+  if [ ! -f "build/$p/build.ninja" ]; then
+    cmake --preset "$p" >/dev/null
+  fi
+  cmake --build --preset "$p"
+done
+
+status=0
+for p in "${presets[@]}"; do
+  echo "=== ctest: $p"
+  ctest --preset "$p" || status=1
+done
+exit $status

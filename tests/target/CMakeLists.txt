@@ -1,0 +1,1 @@
+# Target images run under qemu-system-arm (filled in by the target-emulation work).

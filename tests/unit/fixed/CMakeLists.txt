@@ -1,0 +1,1 @@
+formation_add_test(NAME test_fixed SOURCES ../main.cpp test_fixed_basic.cpp LIBS formation_core)
