@@ -1,0 +1,4 @@
+# HAL unit tests: the fake bus through the CanPort interface, and the bxCAN driver
+# against a register-block model (host only).
+formation_add_test(NAME test_hal_fake SOURCES ../main.cpp test_fake_bus.cpp
+  LIBS formation_hal_fake formation_firmware_flags)
