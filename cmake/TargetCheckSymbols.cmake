@@ -1,0 +1,66 @@
+# cmake -P script: forbidden-symbol check over objects, archives or images.
+#   -DNM=arm-none-eabi-nm -DFILES=a,b,... [-DALLOW=regex] [-DEXPECT=s1,s2,...]
+# Lists every symbol (defined or referenced) with nm and fails if one is forbidden in
+# the firmware core: the heap, C++ allocation and exceptions, soft-float helpers, and
+# 64-bit division (a slow library call on Cortex-M). ALLOW exempts names (used for
+# whole images, see docs/target.md). With EXPECT the verdict is inverted: pass iff the
+# set of forbidden names found equals EXPECT (the negative test of this check).
+set(_forbidden
+  "malloc" "free" "calloc" "realloc" "memalign" "aligned_alloc" "posix_memalign"
+  "_malloc_r" "_free_r" "_calloc_r" "_realloc_r" "_sbrk" "_sbrk_r"
+  "_Zn[wa][jm].*" "_Zd[la]Pv.*"
+  "__cxa_throw" "__cxa_allocate_exception" "__cxa_begin_catch" "__cxa_rethrow"
+  "__gxx_personality_v0" "_Unwind_Resume"
+  "__aeabi_f.*" "__aeabi_d.*" "__aeabi_[ui]*2[fd]" "__aeabi_l2[fd]" "__aeabi_ul2[fd]"
+  "__aeabi_ldivmod" "__aeabi_uldivmod"
+  "__(u)?(div|mod|divmod)di[34]"
+  "__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|unord)[sd]f[23]"
+  "__(fix|fixuns|float|floatun|extend|trunc)[a-z]*[sd]f[a-z0-9]*")
+list(JOIN _forbidden "|" _re)
+set(_re "^(${_re})$")
+
+string(REPLACE "," ";" _files "${FILES}")
+string(REPLACE "," ";" _expect "${EXPECT}")
+set(_found "")
+foreach(f ${_files})
+  if(NOT EXISTS "${f}")
+    message(FATAL_ERROR "symbol check: ${f} does not exist")
+  endif()
+  execute_process(COMMAND ${NM} -A "${f}" OUTPUT_VARIABLE _out RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "symbol check: ${NM} failed on ${f}: ${_err}")
+  endif()
+  string(REPLACE "\n" ";" _lines "${_out}")
+  foreach(line ${_lines})
+    # "file[:member]:  value T name" or "file[:member]:          U name"
+    if(line MATCHES "^(.*): *[0-9a-fA-F]* ([A-Za-z]) ([^ ]+)$")
+      set(_where "${CMAKE_MATCH_1}")
+      set(_kind "${CMAKE_MATCH_2}")
+      set(_sym "${CMAKE_MATCH_3}")
+      if(_sym MATCHES "${_re}")
+        if(ALLOW AND _sym MATCHES "${ALLOW}")
+          continue()
+        endif()
+        message("forbidden: ${_sym} (${_kind}) in ${_where}")
+        list(APPEND _found ${_sym})
+      endif()
+    endif()
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES _found)
+list(SORT _found)
+list(LENGTH _files _nfiles)
+
+if(_expect)
+  list(REMOVE_DUPLICATES _expect)
+  list(SORT _expect)
+  if(_found STREQUAL _expect)
+    message("negative test OK: the check detected exactly: ${_found}")
+  else()
+    message(FATAL_ERROR "negative test: expected to detect '${_expect}', found '${_found}'")
+  endif()
+elseif(_found)
+  message(FATAL_ERROR "forbidden symbols referenced: ${_found}")
+else()
+  message("no forbidden symbol in ${_nfiles} file(s): ${_files}")
+endif()
