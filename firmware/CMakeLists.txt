@@ -2,7 +2,14 @@
 # Each module folder below adds its sources to formation_core.
 add_library(formation_core STATIC)
 target_include_directories(formation_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(formation_core PUBLIC formation_firmware_flags)
+# On the host the no-exceptions/no-RTTI code-generation flags apply to the core's own
+# sources only: host consumers (gain design, CLI11 apps) need exceptions. Cross builds
+# keep them public so everything in an image follows the firmware language subset.
+if(FORMATION_TARGET)
+  target_link_libraries(formation_core PUBLIC formation_firmware_flags)
+else()
+  target_link_libraries(formation_core PRIVATE formation_firmware_flags)
+endif()
 if(FORMATION_TARGET)
   target_compile_definitions(formation_core PUBLIC FORMATION_TARGET_BUILD=1)
 endif()
