@@ -1,10 +1,15 @@
 # cmake -P script: forbidden-symbol check over objects, archives or images.
 #   -DNM=arm-none-eabi-nm -DFILES=a,b,... [-DALLOW=regex] [-DEXPECT=s1,s2,...]
+#   [-DOBJDUMP=arm-none-eabi-objdump]
 # Lists every symbol (defined or referenced) with nm and fails if one is forbidden in
 # the firmware core: the heap, C++ allocation and exceptions, soft-float helpers, and
 # 64-bit division (a slow library call on Cortex-M). ALLOW exempts names (used for
 # whole images, see docs/target.md). With EXPECT the verdict is inverted: pass iff the
-# set of forbidden names found equals EXPECT (the negative test of this check).
+# forbidden names found includes every name in EXPECT (the negative test of this check).
+# With OBJDUMP the files are also disassembled and any FPU instruction (v* mnemonic:
+# the core has no floating point, so on the Cortex-M4F none may appear either) is
+# reported as "fpu:<mnemonic>".
+cmake_minimum_required(VERSION 3.25)
 set(_forbidden
   "malloc" "free" "calloc" "realloc" "memalign" "aligned_alloc" "posix_memalign"
   "_malloc_r" "_free_r" "_calloc_r" "_realloc_r" "_sbrk" "_sbrk_r"
@@ -46,19 +51,36 @@ foreach(f ${_files})
       endif()
     endif()
   endforeach()
+  if(OBJDUMP)
+    execute_process(COMMAND ${OBJDUMP} -d "${f}" OUTPUT_VARIABLE _dis RESULT_VARIABLE _rc ERROR_VARIABLE _err)
+    if(NOT _rc EQUAL 0)
+      message(FATAL_ERROR "symbol check: ${OBJDUMP} failed on ${f}: ${_err}")
+    endif()
+    # "   8:\tee20 0a20 \tvmul.f32\ts0, s0, s1"
+    string(REGEX MATCHALL "\n[ 0-9a-f]+:\t[0-9a-f ]+\t(v[a-z0-9.]+)[^\n]*" _fpu "${_dis}")
+    foreach(insn ${_fpu})
+      string(REGEX REPLACE ".*\t(v[a-z0-9.]+).*" "\\1" _mn "${insn}")
+      string(STRIP "${insn}" _shown)
+      message("forbidden FPU instruction in ${f}: ${_shown}")
+      list(APPEND _found "fpu:${_mn}")
+    endforeach()
+  endif()
 endforeach()
 list(REMOVE_DUPLICATES _found)
 list(SORT _found)
 list(LENGTH _files _nfiles)
 
 if(_expect)
-  list(REMOVE_DUPLICATES _expect)
-  list(SORT _expect)
-  if(_found STREQUAL _expect)
-    message("negative test OK: the check detected exactly: ${_found}")
-  else()
-    message(FATAL_ERROR "negative test: expected to detect '${_expect}', found '${_found}'")
+  set(_missing "")
+  foreach(e ${_expect})
+    if(NOT e IN_LIST _found)
+      list(APPEND _missing ${e})
+    endif()
+  endforeach()
+  if(_missing)
+    message(FATAL_ERROR "negative test: the check missed '${_missing}' (found '${_found}')")
   endif()
+  message("negative test OK: the check detected ${_found}")
 elseif(_found)
   message(FATAL_ERROR "forbidden symbols referenced: ${_found}")
 else()

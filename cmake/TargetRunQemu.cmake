@@ -3,6 +3,7 @@
 # Passes iff every run exits with status 0 (semihosting SYS_EXIT_EXTENDED carries
 # main's return value to QEMU's exit status) and printed "main returned 0". With
 # RUNS=2 the lines starting with "instr" must also be identical between runs.
+cmake_minimum_required(VERSION 3.25)
 foreach(v QEMU MACHINE SHIFT ELF RUNS TIMEOUT)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "TargetRunQemu: -D${v}= missing")

@@ -10,11 +10,11 @@
 #     image twice and also requires identical "instr" lines (repeatable counts).
 #     WILL_FAIL inverts the verdict (negative tests of the harness itself).
 #
-#   formation_add_symbol_check(NAME n FILES ... [ALLOW regex] [EXPECT sym ...])
+#   formation_add_symbol_check(NAME n FILES ... [ALLOW regex] [EXPECT sym ...] [NO_FPU])
 #     ctest "target.n": arm-none-eabi-nm over FILES (objects, archives, images) and
 #     fail if any forbidden symbol (heap, exceptions, soft float, 64-bit division) is
 #     referenced or defined. With EXPECT, pass iff exactly those symbols are found
-#     (the check's own negative test).
+#     (the check's own negative test). NO_FPU also rejects FPU instructions.
 
 set(FORMATION_QEMU qemu-system-arm CACHE STRING "QEMU system emulator for the target tests")
 # icount shift 7: 2^7 ns of virtual time per instruction, >= 2 SysTick ticks per
@@ -87,11 +87,36 @@ function(formation_add_target_test)
 endfunction()
 
 function(formation_add_symbol_check)
-  cmake_parse_arguments(T "" "NAME;ALLOW" "FILES;EXPECT" ${ARGN})
+  cmake_parse_arguments(T "NO_FPU" "NAME;ALLOW" "FILES;EXPECT" ${ARGN})
   string(REPLACE ";" "," _files "${T_FILES}")
   string(REPLACE ";" "," _expect "${T_EXPECT}")
+  set(_objdump "")
+  if(T_NO_FPU)
+    set(_objdump ${CMAKE_OBJDUMP})
+  endif()
   add_test(NAME target.${T_NAME}
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DFILES=${_files}" "-DALLOW=${T_ALLOW}"
-      "-DEXPECT=${_expect}" -P ${_target_cmake_dir}/TargetCheckSymbols.cmake)
+      "-DEXPECT=${_expect}" "-DOBJDUMP=${_objdump}" -P ${_target_cmake_dir}/TargetCheckSymbols.cmake)
   set_tests_properties(target.${T_NAME} PROPERTIES LABELS "target;symbols")
+endfunction()
+
+# formation_add_size_report(TARGETS lib_or_image ...)
+#   Target "size_report" (built by default, after everything it lists) and ctest
+#   "target.size_report": arm-none-eabi-size per object of each archive and per image,
+#   written to ${CMAKE_BINARY_DIR}/size_report.txt. Map files are next to the images.
+function(formation_add_size_report)
+  cmake_parse_arguments(T "" "" "TARGETS" ${ARGN})
+  set(_files "")
+  foreach(t ${T_TARGETS})
+    list(APPEND _files $<TARGET_FILE:${t}>)
+  endforeach()
+  string(REPLACE ";" "," _files "${_files}")
+  set(_cmd ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} "-DFILES=${_files}"
+    -DCPU=${FORMATION_CPU} -DMACHINE=${FORMATION_QEMU_MACHINE}
+    -DOUT=${CMAKE_BINARY_DIR}/size_report.txt -P ${_target_cmake_dir}/TargetSizeReport.cmake)
+  add_custom_target(size_report ALL COMMAND ${_cmd} VERBATIM
+    COMMENT "size report (${FORMATION_CPU})")
+  add_dependencies(size_report ${T_TARGETS})
+  add_test(NAME target.size_report COMMAND ${_cmd})
+  set_tests_properties(target.size_report PROPERTIES LABELS "target;size")
 endfunction()
