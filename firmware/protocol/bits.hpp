@@ -1,0 +1,55 @@
+// Little-endian (Intel) bit packing of CAN payloads.
+//
+// Contract: a payload of n <= 8 bytes is one unsigned 64-bit word w with byte j holding
+// bits 8j..8j+7 of w (Intel byte order, DBC "@1"). A signal of `len` bits starting at
+// bit `start` occupies bits start..start+len-1 of w; signed signals are two's
+// complement of width len. Every function is constexpr, noexcept and total: shifts are
+// guarded so no input reaches undefined behaviour. Callers pass start + len <= 64 and
+// 1 <= len <= 63 (all layouts in this protocol are compile-time constants).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace proto::bits {
+
+/// The first `len` bytes of `d` as a little-endian word; bytes at index >= len are
+/// ignored (a received frame's unused bytes may hold anything).
+[[nodiscard]] constexpr std::uint64_t load_le(const std::array<std::uint8_t, 8>& d, std::uint8_t len) noexcept {
+  std::uint64_t w = 0;
+  for (unsigned j = 0; j < 8u && j < len; ++j) w |= std::uint64_t{d[j]} << (8u * j);
+  return w;
+}
+
+/// Store the low `len` bytes of `w` into `d`; bytes at index >= len are zeroed.
+constexpr void store_le(std::uint64_t w, std::array<std::uint8_t, 8>& d, std::uint8_t len) noexcept {
+  for (unsigned j = 0; j < 8u; ++j) d[j] = j < len ? static_cast<std::uint8_t>(w >> (8u * j)) : std::uint8_t{0};
+}
+
+[[nodiscard]] constexpr std::uint64_t mask(unsigned len) noexcept {
+  return len >= 64u ? ~std::uint64_t{0} : (std::uint64_t{1} << len) - 1u;
+}
+
+/// Unsigned field.
+[[nodiscard]] constexpr std::uint64_t get_u(std::uint64_t w, unsigned start, unsigned len) noexcept {
+  return start >= 64u ? 0u : (w >> start) & mask(len);
+}
+
+/// Two's-complement field of width len, sign-extended.
+[[nodiscard]] constexpr std::int64_t get_s(std::uint64_t w, unsigned start, unsigned len) noexcept {
+  const std::uint64_t u = get_u(w, start, len);
+  const std::uint64_t sign = std::uint64_t{1} << (len - 1u);
+  return static_cast<std::int64_t>(u ^ sign) - static_cast<std::int64_t>(sign);
+}
+
+/// Write the low len bits of v (signed values: their two's-complement bits).
+constexpr void put(std::uint64_t& w, unsigned start, unsigned len, std::uint64_t v) noexcept {
+  if (start >= 64u) return;
+  const std::uint64_t m = mask(len) << start;
+  w = (w & ~m) | ((v << start) & m);
+}
+constexpr void put_s(std::uint64_t& w, unsigned start, unsigned len, std::int64_t v) noexcept {
+  put(w, start, len, static_cast<std::uint64_t>(v));
+}
+
+}  // namespace proto::bits
