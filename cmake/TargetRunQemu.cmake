@@ -2,7 +2,7 @@
 #   -DQEMU= -DMACHINE= -DSHIFT= -DELF= -DRUNS=1|2 -DTIMEOUT=seconds
 # Passes iff every run exits with status 0 (semihosting SYS_EXIT_EXTENDED carries
 # main's return value to QEMU's exit status) and printed "main returned 0". With
-# RUNS=2 the lines starting with "instr" must also be identical between runs.
+# RUNS=2 every line mentioning "instr" must also be identical between runs.
 cmake_minimum_required(VERSION 3.25)
 foreach(v QEMU MACHINE SHIFT ELF RUNS TIMEOUT)
   if(NOT DEFINED ${v})
@@ -31,7 +31,7 @@ foreach(run RANGE 1 ${RUNS})
     message("FAIL: the image did not report 'main returned 0'")
     set(_failed TRUE)
   endif()
-  string(REGEX MATCHALL "instr[^\n]*\n" _instr "${_out}")
+  string(REGEX MATCHALL "[^\n]*instr[^\n]*\n" _instr "${_out}")
   if(run EQUAL 1)
     set(_first_instr "${_instr}")
   elseif(NOT _instr STREQUAL _first_instr)

@@ -24,3 +24,9 @@ foreach(dir unit integration)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Golden-vector generator and its host checks (the target images consume its output;
+# see docs/target.md).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/target/gen/CMakeLists.txt)
+  add_subdirectory(target/gen)
+endif()

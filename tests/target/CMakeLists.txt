@@ -7,6 +7,52 @@ formation_add_target_test(NAME instr_calibration SOURCES images/instr_calibratio
 formation_add_target_test(NAME fail_selftest SOURCES images/fail_selftest.cpp WILL_FAIL)
 formation_add_target_test(NAME heap_selftest SOURCES images/heap_selftest.cpp WILL_FAIL)
 
+# --- golden vectors: a host build of the core and the generator (ExternalProject: this
+# cross build has no host compiler), run at build time; each group's image recomputes
+# its sets on the target. The seed and count are the host preset's defaults, so both
+# builds record identical vectors (tests/target/gen, golden_gen_deterministic_*).
+include(ExternalProject)
+set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
+set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
+set(FORMATION_GOLDEN_GROUPS fixed CACHE STRING "golden groups (one image each)")
+set(_gen_bin ${CMAKE_CURRENT_BINARY_DIR}/golden_host)
+set(_gen_exe ${_gen_bin}/formation_golden_gen)
+set(_golden_outputs "")
+foreach(group ${FORMATION_GOLDEN_GROUPS})
+  list(APPEND _golden_outputs ${CMAKE_CURRENT_BINARY_DIR}/golden_${group}.cpp)
+endforeach()
+ExternalProject_Add(golden_host
+  SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/gen
+  BINARY_DIR ${_gen_bin}
+  CMAKE_ARGS -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    -DFORMATION_GOLDEN_SEED=${FORMATION_GOLDEN_SEED} -DFORMATION_GOLDEN_COUNT=${FORMATION_GOLDEN_COUNT}
+  BUILD_COMMAND ${CMAKE_COMMAND} --build ${_gen_bin} --target formation_golden_gen
+  INSTALL_COMMAND ""
+  BUILD_ALWAYS ON
+  BUILD_BYPRODUCTS ${_gen_exe})
+set(_gen_cmds "")
+foreach(group ${FORMATION_GOLDEN_GROUPS})
+  list(APPEND _gen_cmds COMMAND ${_gen_exe} --group ${group} --seed ${FORMATION_GOLDEN_SEED}
+    --count ${FORMATION_GOLDEN_COUNT} --out ${CMAKE_CURRENT_BINARY_DIR}/golden_${group}.cpp)
+endforeach()
+# Always run (the generator rewrites a file only when its bytes change).
+ExternalProject_Add_Step(golden_host generate
+  ${_gen_cmds}
+  DEPENDEES build
+  ALWAYS ON
+  BYPRODUCTS ${_golden_outputs}
+  COMMENT "golden vectors from the host build: ${FORMATION_GOLDEN_GROUPS}")
+
+foreach(group ${FORMATION_GOLDEN_GROUPS})
+  string(TOUPPER ${group} _G)
+  formation_add_target_test(NAME golden_${group}
+    SOURCES images/golden_main.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_${group}.cpp
+    LIBS formation_core RUNS 2)
+  target_include_directories(golden_${group} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(golden_${group} PRIVATE GOLDEN_GROUP_${_G}=1)
+  add_dependencies(golden_${group} golden_host)
+endforeach()
+
 # --- forbidden symbols: the core's objects reference no heap, no exception machinery,
 # no soft-float helper, no 64-bit division; on the M4F no FPU instruction either.
 formation_add_symbol_check(NAME core_symbols FILES $<TARGET_FILE:formation_core> NO_FPU)

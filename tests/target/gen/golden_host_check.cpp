@@ -1,0 +1,50 @@
+// Host recomputation of the golden sets: the checker code the target images run,
+// compiled for the host and run over the host-generated data. All ops must match (the
+// same code on the same machine), and a flipped bit must be caught, which shows the
+// comparison can fail.
+#include <cinttypes>
+#include <cstdint>
+#include <cstdio>
+
+#include "golden/generated.hpp"
+#include "golden/golden.hpp"
+#include "golden/ops_fixed.hpp"
+#include "golden/run.hpp"
+#if defined(GOLDEN_HAS_CONTROL)
+#include "golden/ops_control.hpp"
+#endif
+
+namespace {
+
+struct HostPlatform {
+  static std::uint32_t begin() noexcept { return 0; }
+  static std::uint32_t end(std::uint32_t) noexcept { return 0; }
+  static void write(const char* s) noexcept { std::fputs(s, stdout); }
+  static void write_u(std::uint32_t v) noexcept { std::printf("%" PRIu32, v); }
+  static void write_hex(std::uint32_t v) noexcept { std::printf("0x%08" PRIx32, v); }
+  static void report_mismatch(const golden::Set& set, std::uint32_t k, const golden::Word* got) noexcept {
+    const golden::Word* in = set.data + k * (std::size_t{set.n_in} + set.n_out);
+    std::printf("mismatch in %s vector %" PRIu32 ":", set.name, k);
+    for (std::size_t i = 0; i < set.n_in; ++i) std::printf(" in %" PRId32, in[i]);
+    for (std::size_t i = 0; i < set.n_out; ++i) std::printf(" want %" PRId32 " got %" PRId32, in[set.n_in + i], got[i]);
+    std::printf("\n");
+  }
+};
+
+}  // namespace
+
+int main() {
+  using golden::generated::kFixedSetCount;
+  using golden::generated::kFixedSets;
+  std::uint32_t checked = 0;
+  std::uint32_t failures = golden::run_group<HostPlatform>(golden::kFixedGroup, kFixedSets, kFixedSetCount, &checked);
+#if defined(GOLDEN_HAS_CONTROL)
+  failures += golden::run_group<HostPlatform>(golden::kControlGroup, golden::generated::kControlSets,
+                                              golden::generated::kControlSetCount, &checked);
+#endif
+  const bool caught = golden::corruption_detected<HostPlatform>(golden::kFixedGroup, kFixedSets, kFixedSetCount);
+  std::printf("golden self-test: corruption %s\n", caught ? "detected" : "NOT DETECTED");
+  if (!caught) ++failures;
+  std::printf("golden host check: %" PRIu32 " vectors checked, %" PRIu32 " failures\n", checked, failures);
+  return failures == 0 ? 0 : 1;
+}
