@@ -2,3 +2,7 @@
 # against a register-block model (host only).
 formation_add_test(NAME test_hal_fake SOURCES ../main.cpp test_fake_bus.cpp
   LIBS formation_hal_fake formation_firmware_flags)
+if(TARGET formation_hal_linux)
+  formation_add_test(NAME test_hal_linux SOURCES ../main.cpp test_linux_clock.cpp
+    LIBS formation_hal_linux)
+endif()

@@ -1,0 +1,26 @@
+# Integration tests on a real (virtual) CAN bus. The host kernel may lack CAN, so each
+# test binary runs through host_sim/tools/uml-run, which uses the host's vcan interfaces
+# when it can create them and boots User-Mode Linux otherwise.
+set(FORMATION_UML_RUN ${CMAKE_SOURCE_DIR}/host_sim/tools/uml-run)
+
+# formation_add_uml_test(NAME name SOURCES ... LIBS ... [VCAN n] [TIMEOUT s])
+function(formation_add_uml_test)
+  cmake_parse_arguments(T "" "NAME;VCAN;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  if(NOT T_VCAN)
+    set(T_VCAN 1)
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} formation_cpputest formation_warnings)
+  add_test(NAME ${T_NAME}
+    COMMAND ${FORMATION_UML_RUN} --vcan ${T_VCAN} --timeout ${T_TIMEOUT} -- $<TARGET_FILE:${T_NAME}> -v)
+  # RESOURCE_LOCK: in native mode the host's vcan0 is shared by every test.
+  set_tests_properties(${T_NAME} PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan
+    TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+formation_add_uml_test(NAME test_socketcan_vcan VCAN 2
+  SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp test_socketcan.cpp
+  LIBS formation_hal_linux)
