@@ -1,0 +1,14 @@
+# No-allocation proof for the firmware core (see noalloc_test.cpp). Not a CppUTest
+# binary: CppUTest's leak detector replaces operator new and malloc itself.
+add_library(formation_noalloc_probe STATIC noalloc_probe.cpp)
+target_link_libraries(formation_noalloc_probe PRIVATE formation_host_warnings)
+
+add_executable(test_noalloc noalloc_test.cpp)
+target_include_directories(test_noalloc PRIVATE
+  ${CMAKE_SOURCE_DIR}/tests/target ${CMAKE_SOURCE_DIR}/tests/target/gen)
+target_link_libraries(test_noalloc PRIVATE formation_core formation_noalloc_probe formation_host_warnings)
+target_link_options(test_noalloc PRIVATE
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=aligned_alloc,--wrap=posix_memalign)
+add_test(NAME test_noalloc COMMAND test_noalloc)
+set_tests_properties(test_noalloc PROPERTIES LABELS "unit;noalloc"
+  FAIL_REGULAR_EXPRESSION "FAIL ")
