@@ -1,0 +1,200 @@
+#!/usr/bin/python3
+"""Generate docs/formation.dbc, the DBC description of the formation CAN protocol.
+
+The layouts below mirror firmware/protocol/messages.hpp (the header is the contract;
+this file is its transcription for standard tools). tests/unit/protocol_dbc checks that
+the committed DBC equals this script's output and that canmatrix decodes frames made by
+the firmware's encoders to the values that were encoded.
+
+    /usr/bin/python3 host_sim/tools/gen_dbc.py                 # writes docs/formation.dbc
+    /usr/bin/python3 host_sim/tools/gen_dbc.py --check         # exit 1 if it differs
+    /usr/bin/python3 host_sim/tools/gen_dbc.py --profile metre -o /tmp/formation-metre.dbc
+"""
+import argparse
+import decimal
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DEFAULT_OUT = ROOT / "docs" / "formation.dbc"
+
+# Deviation-frame resolution profiles (proto::DevScale): (pos_frac, vel_frac, units).
+PROFILES = {
+    "nondimensional": (14, 13, "DU", "DU/TU", "DU/TU^2"),
+    "metre": (6, 9, "m", "m/s", "m/s^2"),
+}
+
+NODE_BITS = 6
+FUNCTION_CODE = {"SYNC": 1, "STATE_DEV": 2, "STATE_ABS_POS": 3, "STATE_ABS_VEL": 4, "SENSOR_POS": 5,
+                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9}
+MODES = ["init", "normal", "lead_lost", "reference_only", "fault", "safe_stop"]
+LAWS = ["full_state", "luenberger", "passive_filter", "rate_free"]
+CAN_STATES = ["error_active", "error_warning", "error_passive", "bus_off"]
+FAULTS = ["sensor_timeout", "sync_lost", "lead_stale", "ref_mismatch", "state_clamped", "actuator_limited",
+          "bus_error", "config_error"]
+REJECTS = ["wrong_length", "unknown_id", "out_of_range", "sequence", "spoof", "stale"]
+
+
+def dyadic(num, frac):
+    """num * 2^-frac as an exact decimal string (every DBC factor here is dyadic)."""
+    with decimal.localcontext() as ctx:
+        ctx.prec = 60
+        v = decimal.Decimal(num) / (decimal.Decimal(2) ** frac)
+        s = format(v.normalize(), "f")
+    return s if s not in ("-0",) else "0"
+
+
+class Sig:
+    def __init__(self, name, start, length, signed, frac=0, unit="", comment="", values=None, lo=None, hi=None):
+        self.name, self.start, self.length, self.signed, self.frac = name, start, length, signed, frac
+        self.unit, self.comment, self.values = unit, comment, values or {}
+        if lo is None:
+            lo = -((1 << (length - 1)) - 1) if signed else 0
+        if hi is None:
+            hi = (1 << (length - 1)) - 1 if signed else (1 << length) - 1
+        self.lo, self.hi = lo, hi  # raw limits of the legal range
+
+    def line(self):
+        sign = "-" if self.signed else "+"
+        return (f' SG_ {self.name} : {self.start}|{self.length}@1{sign} ({dyadic(1, self.frac)},0) '
+                f'[{dyadic(self.lo, self.frac)}|{dyadic(self.hi, self.frac)}] "{self.unit}" Vector__XXX')
+
+
+def layouts(profile):
+    pf, vf, pu, vu, au = PROFILES[profile]
+    dev = 15
+    dlim = (1 << (dev - 1)) - 1
+    na_dev = {-(1 << (dev - 1)): "not_available"}
+    na_vel = {-(1 << 29): "not_available"}
+    seq = lambda start: Sig("seq", start, 4, False, comment="sequence counter mod 16 (docs/protocol.md, Counters)")
+    pos_sig = lambda name, start: Sig(name, start, 30, False, 16, pu,
+                                      f"position modulo 16384 {pu} (low 30 bits of the position in 2^-16 {pu})")
+    vel_sig = lambda name, start: Sig(name, start, 30, True, 16, vu,
+                                      "velocity; +-(2^29-1) codes = clamped, -2^29 = not available (both fields)",
+                                      na_vel)
+    dev_pos = lambda name, start: Sig(name, start, dev, True, pf, pu,
+                                      f"{name[1:]} - slot {name[1:]}; +-{dlim} codes = clamped by the sender",
+                                      lo=-dlim, hi=dlim)
+    dev_vel = lambda name, start: Sig(name, start, dev, True, vf, vu,
+                                      f"{name[2:]} - reference; +-{dlim} codes = clamped, -{dlim + 1} in both = "
+                                      "not available", na_dev, lo=-dlim, hi=dlim)
+    status = [Sig("seq", 0, 4, False, comment="sequence counter mod 16"),
+              Sig("mode", 4, 3, False, values=dict(enumerate(MODES)), hi=len(MODES) - 1),
+              Sig("law", 7, 3, False, values=dict(enumerate(LAWS)), hi=len(LAWS) - 1)]
+    status += [Sig(f"fault_{n}", 10 + i, 1, False) for i, n in enumerate(FAULTS)]
+    status += [Sig(f"rej_{n}", 18 + 7 * i, 7, False,
+                   comment="rejected frames, free-running modulo 128") for i, n in enumerate(REJECTS)]
+    status += [Sig("can_state", 60, 2, False, values=dict(enumerate(CAN_STATES)))]
+    return {
+        "SYNC": (4, 20, "Formation tick, node 0 only; one control period per SYNC in lockstep mode",
+                 [Sig("tick", 0, 32, False, comment="32-bit control tick, wraps modulo 2^32")]),
+        "STATE_DEV": (8, 20, "Vehicle state as deviation from its formation slot (gain cases 2-4)",
+                      [dev_pos("dx", 0), dev_pos("dy", 15), dev_vel("dvx", 30), dev_vel("dvy", 45), seq(60)]),
+        "STATE_ABS_POS": (8, 20, "Vehicle position, absolute modulo 16384 units (gain case 1)",
+                          [pos_sig("x", 0), pos_sig("y", 30), seq(60)]),
+        "STATE_ABS_VEL": (8, 20, "Vehicle velocity, absolute (gain case 1)",
+                          [vel_sig("vx", 0), vel_sig("vy", 30), seq(60)]),
+        "SENSOR_POS": (8, 20, "Simulator world -> vehicle: measured position",
+                       [pos_sig("x", 0), pos_sig("y", 30), seq(60)]),
+        "SENSOR_VEL": (8, 20, "Simulator world -> vehicle: measured velocity",
+                       [vel_sig("vx", 0), vel_sig("vy", 30), seq(60)]),
+        "ACTUATOR": (8, 20, "Vehicle -> simulator world: commanded v_dot and omega; bits 60..63 reserved (0)",
+                     [Sig("vdot", 0, 28, True, 16, au, "commanded acceleration; +-(2^27-1) = clamped"),
+                      Sig("omega", 28, 28, True, 16, "rad/" + vu.split("/")[1],
+                          "commanded turn rate; +-(2^27-1) = clamped"), seq(56)]),
+        "REF_CHECK": (6, 1000, "CRC-32 check value of the shared reference; bits 44..47 reserved (0)",
+                      [Sig("check", 0, 32, False, comment="reference_check() of the sender's configuration"),
+                       Sig("version", 32, 8, False, comment="protocol version of the sender"), seq(40)]),
+        "STATUS": (8, 200, "Heartbeat: mode, law, faults, rejection counters; bits 62..63 reserved (0)", status),
+    }
+
+
+def messages(vehicles, profile):
+    """(name, id, dlc, sender, cycle_ms, comment, signals) for every frame in the DBC."""
+    lay = layouts(profile)
+    out = []
+    for kind, fc in FUNCTION_CODE.items():
+        dlc, cycle, comment, sigs = lay[kind]
+        if kind == "SYNC":
+            nodes = [0]
+        elif kind == "REF_CHECK":
+            nodes = [0] + list(range(1, vehicles + 1))
+        else:
+            nodes = list(range(1, vehicles + 1))
+        for n in nodes:
+            name = kind if kind == "SYNC" else f"{kind}_{n:02d}"
+            sender = "WORLD" if (n == 0 or kind.startswith("SENSOR")) else f"V{n:02d}"
+            out.append((name, (fc << NODE_BITS) | n, dlc, sender, cycle, comment, sigs))
+    return out
+
+
+def generate(vehicles=32, profile="nondimensional"):
+    msgs = messages(vehicles, profile)
+    nodes = ["WORLD"] + [f"V{n:02d}" for n in range(1, vehicles + 1)]
+    L = []
+    L.append('VERSION "formation-protocol-1"')
+    L.append("")
+    L.append("NS_ :")
+    for ns in ["NS_DESC_", "CM_", "BA_DEF_", "BA_", "VAL_", "BA_DEF_DEF_", "SIG_VALTYPE_"]:
+        L.append(f"\t{ns}")
+    L.append("")
+    L.append("BS_:")
+    L.append("")
+    L.append("BU_: " + " ".join(nodes))
+    L.append("")
+    for name, fid, dlc, sender, _cycle, _c, sigs in msgs:
+        L.append(f"BO_ {fid} {name}: {dlc} {sender}")
+        L.extend(s.line() for s in sigs)
+        L.append("")
+    pf, vf, pu, _vu, _au = PROFILES[profile]
+    L.append(f'CM_ "Formation CAN protocol v1 (docs/protocol.md). Generated by host_sim/tools/gen_dbc.py '
+             f'--profile {profile} --vehicles {vehicles}; do not edit. Classical CAN, 11-bit ids '
+             f'(function code << 6 | node), all signals little-endian (Intel). Deviation scale: '
+             f'position 2^-{pf} {pu}, velocity 2^-{vf}.";')
+    L.append('CM_ BU_ WORLD "SYNC master (node 0) and, in the simulator, the world process";')
+    for name, fid, _dlc, _s, _cy, comment, sigs in msgs:
+        L.append(f'CM_ BO_ {fid} "{comment}";')
+        for s in sigs:
+            if s.comment:
+                L.append(f'CM_ SG_ {fid} {s.name} "{s.comment}";')
+    L.append('BA_DEF_ BO_ "GenMsgCycleTime" INT 0 65535;')
+    L.append('BA_DEF_  "BusType" STRING ;')
+    L.append('BA_DEF_DEF_ "GenMsgCycleTime" 0;')
+    L.append('BA_DEF_DEF_ "BusType" "CAN";')
+    L.append('BA_ "BusType" "CAN";')
+    for _n, fid, _dlc, _s, cycle, _c, _sigs in msgs:
+        L.append(f'BA_ "GenMsgCycleTime" BO_ {fid} {cycle};')
+    for _n, fid, _dlc, _s, _cy, _c, sigs in msgs:
+        for s in sigs:
+            if s.values:
+                vals = " ".join(f'{k} "{v}"' for k, v in sorted(s.values.items()))
+                L.append(f"VAL_ {fid} {s.name} {vals} ;")
+    L.append("")
+    return "\n".join(L)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("-o", "--output", type=pathlib.Path, default=DEFAULT_OUT)
+    ap.add_argument("--vehicles", type=int, default=32, help="per-vehicle messages for vehicles 1..N (max 63)")
+    ap.add_argument("--profile", choices=sorted(PROFILES), default="nondimensional")
+    ap.add_argument("--check", action="store_true", help="compare with --output instead of writing it")
+    a = ap.parse_args()
+    if not 1 <= a.vehicles <= 63:
+        ap.error("--vehicles must be 1..63")
+    text = generate(a.vehicles, a.profile)
+    if a.check:
+        old = a.output.read_text() if a.output.exists() else ""
+        if old != text:
+            print(f"{a.output} differs from gen_dbc.py output; regenerate with: "
+                  f"/usr/bin/python3 host_sim/tools/gen_dbc.py", file=sys.stderr)
+            return 1
+        print(f"{a.output}: up to date ({text.count(chr(10) + 'BO_ ')} messages)")
+        return 0
+    a.output.write_text(text)
+    print(f"wrote {a.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
