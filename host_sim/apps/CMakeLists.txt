@@ -1,3 +1,7 @@
 # Simulator applications (docs/simulator.md).
 add_executable(formation-model formation_model.cpp)
 target_link_libraries(formation-model PRIVATE formation_sim CLI11::CLI11)
+
+# Single-process closed loop of the fixed-point controllers (docs/control.md).
+add_executable(formation-single formation_single.cpp)
+target_link_libraries(formation-single PRIVATE formation_design CLI11::CLI11)

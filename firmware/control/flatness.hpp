@@ -1,0 +1,85 @@
+// Differential-flatness transform, paper Eqs. (2), (10), (11), with command limits.
+//
+// From the flat-space inputs (u, w) = (x'', y'') and the velocity (vx, vy) (measured or
+// estimated) to the unicycle inputs:
+//   v = |(vx, vy)|, c = vx / v, s = vy / v,
+//   v_dot = c u + s w,   omega = (c w - s u) / v
+// then |v_dot| <= a_max and |omega| <= omega_max by clamping (flags say which was
+// active).
+//
+// Low speed (the transform is singular at v = 0): while v < v_min the last valid
+// direction (c, s) is kept and v_min is used in the omega division, so nothing ever
+// divides by zero and omega stays bounded by |(u, w)| / v_min before the clamp. The
+// direction before the first valid sample is (c0, s0) from the configuration.
+//
+// Numerics (no division, no floating point): 1/v comes from an integer Newton
+// reciprocal square root of vx^2 + vy^2 (Q32, exact), normalised by powers of 4, 4
+// iterations from a linear initial guess: relative error < 4e-9. c, s are Q1.30;
+// v_dot and omega are rounded once from 64/128-bit sums. Cost: ~20 multiplies.
+#pragma once
+
+#include <cstdint>
+
+#include "control/formats.hpp"
+#include "fixed/fixed.hpp"
+
+namespace fc {
+
+struct TransformConfig {
+  fx::Accel a_max{};     ///< |v_dot| limit (> 0); paper: 1.2 DU/TU^2
+  fx::Rate omega_max{};  ///< |omega| limit (> 0), rad per time unit; paper: pi/2 rad/TU
+  fx::Vel v_min{};       ///< low-speed threshold (> 0)
+  fx::Unit c0{};         ///< initial direction cos(psi0)
+  fx::Unit s0{};         ///< initial direction sin(psi0)
+};
+
+/// Bits of TransformResult::flags (and ControllerOutput::flags).
+enum LimitFlag : std::uint8_t {
+  kAccelLimited = 1u << 0,   ///< |v_dot| was clamped to a_max
+  kOmegaLimited = 1u << 1,   ///< |omega| was clamped to omega_max
+  kLowSpeed = 1u << 2,       ///< v < v_min: kept direction, v_min in the division
+};
+
+struct TransformResult {
+  fx::Accel v_dot{};
+  fx::Rate omega{};
+  fx::Unit c{}, s{};        ///< direction used
+  fx::Vel v{};              ///< speed used in the division (>= v_min)
+  std::uint8_t flags{0};    ///< LimitFlag bits
+};
+
+/// 1/sqrt(X / 2^32) = (y / 2^30) * 2^(k - 15) for X > 0 (X in Q32): see flatness.cpp.
+struct InvSqrt {
+  std::int64_t y{0};   ///< in (2^30, 2^31]
+  int k{0};            ///< in [-1, 30]
+};
+/// Integer Newton reciprocal square root. Precondition X > 0. Cost: 12 multiplies.
+[[nodiscard]] InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept;
+
+class FlatnessTransform {
+ public:
+  constexpr FlatnessTransform() noexcept = default;
+  explicit constexpr FlatnessTransform(const TransformConfig& c) noexcept : cfg_(c), c_(c.c0), s_(c.s0) {}
+
+  /// Back to the configured initial direction.
+  constexpr void reset() noexcept {
+    c_ = cfg_.c0;
+    s_ = cfg_.s0;
+  }
+  /// One period: (u, w) and velocity -> limited (v_dot, omega). Updates the kept
+  /// direction when v >= v_min. Precondition: the config passed validation (v_min > 0).
+  TransformResult step(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept;
+
+  /// The flat-space input actually applied by a result (inverse transform):
+  /// u = c v_dot - s v omega, w = s v_dot + c v omega. Used to feed the observer the
+  /// input that the limits let through.
+  static void effective_input(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept;
+
+  [[nodiscard]] constexpr const TransformConfig& config() const noexcept { return cfg_; }
+
+ private:
+  TransformConfig cfg_{};
+  fx::Unit c_{}, s_{};
+};
+
+}  // namespace fc

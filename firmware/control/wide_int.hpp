@@ -1,0 +1,97 @@
+// Exact wide-integer helpers for the control laws (fc::detail).
+//
+// Contract:
+//  - I128 is a signed 128-bit two's-complement integer built from two 64-bit words, so
+//    the same code runs on Cortex-M (where GCC has no __int128) and on the host.
+//  - mul() is exact for any int64 x int64 and any int64 x uint64 whose magnitude is
+//    below 2^127 (callers keep |a| < 2^62 for the uint64 case, documented where used).
+//  - shr_round_sat() divides by 2^s with round-half-up and saturates to int64; s in
+//    [0, 126]. mul_shift() = shr_round_sat(mul(a, b), s).
+//  - Cost: four 32x32->64 multiplies, a few adds and shifts. No division, no heap,
+//    no floating point. All functions are constexpr and noexcept.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+namespace fc::detail {
+
+struct I128 {
+  std::uint64_t lo{0};
+  std::int64_t hi{0};
+};
+
+/// Unsigned 64 x 64 -> 128 product from 32-bit limbs.
+[[nodiscard]] constexpr I128 umul128(std::uint64_t a, std::uint64_t b) noexcept {
+  const std::uint64_t a0 = a & 0xFFFFFFFFu, a1 = a >> 32;
+  const std::uint64_t b0 = b & 0xFFFFFFFFu, b1 = b >> 32;
+  const std::uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+  const std::uint64_t mid = (p00 >> 32) + (p01 & 0xFFFFFFFFu) + (p10 & 0xFFFFFFFFu);
+  I128 r;
+  r.lo = (p00 & 0xFFFFFFFFu) | (mid << 32);
+  r.hi = static_cast<std::int64_t>(p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32));
+  return r;
+}
+
+[[nodiscard]] constexpr I128 neg(I128 v) noexcept {
+  I128 r;
+  r.lo = ~v.lo + 1u;
+  r.hi = static_cast<std::int64_t>(~static_cast<std::uint64_t>(v.hi) + (r.lo == 0 ? 1u : 0u));
+  return r;
+}
+
+[[nodiscard]] constexpr I128 add(I128 a, I128 b) noexcept {
+  I128 r;
+  r.lo = a.lo + b.lo;
+  const std::uint64_t carry = r.lo < a.lo ? 1u : 0u;
+  r.hi = static_cast<std::int64_t>(static_cast<std::uint64_t>(a.hi) + static_cast<std::uint64_t>(b.hi) + carry);
+  return r;
+}
+
+[[nodiscard]] constexpr std::uint64_t magnitude(std::int64_t a) noexcept {
+  return a < 0 ? ~static_cast<std::uint64_t>(a) + 1u : static_cast<std::uint64_t>(a);
+}
+
+/// Exact signed product a * b.
+[[nodiscard]] constexpr I128 mul(std::int64_t a, std::int64_t b) noexcept {
+  const I128 m = umul128(magnitude(a), magnitude(b));
+  return ((a < 0) != (b < 0)) ? neg(m) : m;
+}
+
+/// Exact product a * b for unsigned b; requires |a| * b < 2^127.
+[[nodiscard]] constexpr I128 mul_u(std::int64_t a, std::uint64_t b) noexcept {
+  const I128 m = umul128(magnitude(a), b);
+  return a < 0 ? neg(m) : m;
+}
+
+/// round(v / 2^s) (half up), saturated to int64. Precondition: 0 <= s <= 126 and
+/// |v| < 2^126 (so adding the rounding half cannot overflow).
+[[nodiscard]] constexpr std::int64_t shr_round_sat(I128 v, int s) noexcept {
+  if (s > 0) {
+    I128 half;
+    if (s <= 64) {
+      half.lo = std::uint64_t{1} << (s - 1);
+    } else {
+      half.hi = std::int64_t{1} << (s - 65);
+    }
+    v = add(v, half);
+    if (s < 64) {
+      v.lo = (v.lo >> s) | (static_cast<std::uint64_t>(v.hi) << (64 - s));
+      v.hi = v.hi >> s;
+    } else {
+      v.lo = static_cast<std::uint64_t>(v.hi >> (s - 64));
+      v.hi = v.hi >> 63;
+    }
+  }
+  const std::int64_t lo_signed = static_cast<std::int64_t>(v.lo);
+  const std::int64_t sign_ext = lo_signed < 0 ? -1 : 0;
+  if (v.hi == sign_ext) return lo_signed;
+  return v.hi < 0 ? std::numeric_limits<std::int64_t>::min() : std::numeric_limits<std::int64_t>::max();
+}
+
+/// round(a * b / 2^s), saturated; exact product, one rounding. 0 <= s <= 126.
+[[nodiscard]] constexpr std::int64_t mul_shift(std::int64_t a, std::int64_t b, int s) noexcept {
+  return shr_round_sat(mul(a, b), s);
+}
+
+}  // namespace fc::detail
