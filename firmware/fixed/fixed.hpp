@@ -58,9 +58,10 @@ namespace fx {
 /// shift > 0, left with saturation when shift < 0.
 [[nodiscard]] constexpr std::int64_t shift_round64(std::int64_t v, int shift) noexcept {
   if (shift > 0) {
-    if (shift >= 63) return v < 0 ? -1 : 0;
-    const std::int64_t half = std::int64_t{1} << (shift - 1);
-    return add_sat64(v, half) >> shift;
+    // floor(v / 2^s + 1/2) = floor(v / 2^s) + (bit s-1 of v): exact for every v, with
+    // no v + half that could overflow near INT64_MAX.
+    if (shift >= 64) return 0;  // |v / 2^64| <= 1/2, and -1/2 rounds up to 0
+    return (v >> shift) + ((v >> (shift - 1)) & 1);
   }
   if (shift < 0) {
     const int s = -shift;
@@ -135,7 +136,9 @@ template <int R, int A, int B>
 /// Multiply by 2^n (n may be negative), rounded and saturated.
 template <int F>
 [[nodiscard]] constexpr Q<F> scale_pow2(Q<F> a, int n) noexcept {
-  return Q<F>::from_raw(sat32(shift_round64(a.raw, -n)));
+  // Clamp n so that -n cannot overflow; beyond +-64 the result is already 0 or saturated.
+  const int m = n > 64 ? 64 : (n < -64 ? -64 : n);
+  return Q<F>::from_raw(sat32(shift_round64(a.raw, -m)));
 }
 
 template <int F>
@@ -223,3 +226,49 @@ using Rate  = Q<16>;  ///< turn rate, rad/s
 using Time  = Q<16>;  ///< short durations (control period): 1.5e-5 s resolution
 
 }  // namespace fx
+
+// ---------------------------------------------------------------- std::numeric_limits
+//
+// Follows the convention of the standard for non-integer types: min() is the smallest
+// positive value (1 LSB), lowest() the most negative one. Note that Q<F>::min() is the
+// most negative value, i.e. numeric_limits<Q<F>>::lowest().
+template <int F>
+struct std::numeric_limits<fx::Q<F>> {
+  static constexpr bool is_specialized = true;
+  static constexpr bool is_signed = true;
+  static constexpr bool is_integer = false;
+  static constexpr bool is_exact = true;
+  static constexpr bool has_infinity = false;
+  static constexpr bool has_quiet_NaN = false;
+  static constexpr bool has_signaling_NaN = false;
+  static constexpr bool has_denorm_loss = false;
+  static constexpr auto round_style = std::round_to_nearest;  // ties round up
+  static constexpr bool is_iec559 = false;
+  static constexpr bool is_bounded = true;
+  static constexpr bool is_modulo = false;  // saturates
+  static constexpr int digits = 31;
+  static constexpr int digits10 = 9;
+  static constexpr int max_digits10 = 0;
+  static constexpr int radix = 2;
+  static constexpr int min_exponent = 0;
+  static constexpr int min_exponent10 = 0;
+  static constexpr int max_exponent = 0;
+  static constexpr int max_exponent10 = 0;
+  static constexpr bool traps = false;
+  static constexpr bool tinyness_before = false;
+
+  static constexpr fx::Q<F> min() noexcept { return fx::Q<F>::lsb(); }
+  static constexpr fx::Q<F> lowest() noexcept { return fx::Q<F>::min(); }
+  static constexpr fx::Q<F> max() noexcept { return fx::Q<F>::max(); }
+  static constexpr fx::Q<F> epsilon() noexcept { return fx::Q<F>::lsb(); }
+  /// Largest rounding error of one operation: half an LSB (for F == 0, where a half is
+  /// not representable, 1 LSB as an upper bound).
+  static constexpr fx::Q<F> round_error() noexcept {
+    if constexpr (F > 0) return fx::Q<F>::from_raw(std::int32_t{1} << (F - 1));
+    return fx::Q<F>::lsb();
+  }
+  static constexpr fx::Q<F> infinity() noexcept { return fx::Q<F>::zero(); }
+  static constexpr fx::Q<F> quiet_NaN() noexcept { return fx::Q<F>::zero(); }
+  static constexpr fx::Q<F> signaling_NaN() noexcept { return fx::Q<F>::zero(); }
+  static constexpr fx::Q<F> denorm_min() noexcept { return fx::Q<F>::lsb(); }
+};
