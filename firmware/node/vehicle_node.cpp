@@ -1,0 +1,452 @@
+// VehicleNode: see vehicle_node.hpp and docs/node.md.
+#include "node/vehicle_node.hpp"
+
+#include "protocol/ids.hpp"
+#include "protocol/reference.hpp"
+
+namespace fnode {
+
+namespace {
+
+constexpr std::uint32_t q16_one = 1u << 16;
+
+/// a + (b - a) w, w in Q16 (0..2^16): the linear blend of one signal.
+constexpr fx::Q<16> mix(fx::Q<16> a, fx::Q<16> b, std::uint32_t w) noexcept {
+  const std::int64_t diff = static_cast<std::int64_t>(b.raw) - a.raw;         // |diff| < 2^33
+  const std::int64_t step = fx::shift_round64(diff * static_cast<std::int64_t>(w), 16);  // < 2^49
+  return fx::Q<16>::from_raw(fx::sat32(a.raw + step));
+}
+
+constexpr proto::Law law_code(const fc::ControllerConfig& c) noexcept {
+  if (c.law == fc::Law::RateFree) return proto::Law::rate_free;
+  switch (c.rate_source) {
+    case fc::RateSource::Measured: return proto::Law::full_state;
+    case fc::RateSource::Luenberger: return proto::Law::luenberger;
+    case fc::RateSource::PassiveFilter: return proto::Law::passive_filter;
+  }
+  return proto::Law::full_state;
+}
+
+/// Kinds this node transmits on the formation bus: one of them carrying our number is
+/// a spoof (SocketCAN and bxCAN never hand a port its own frames back). ACTUATOR is not
+/// among them on purpose: on a shared formation/io bus our own actuator socket's frames
+/// reach the node's port legitimately.
+constexpr bool transmitted_by_node(proto::Kind k) noexcept {
+  switch (k) {
+    case proto::Kind::state_dev:
+    case proto::Kind::state_abs_pos:
+    case proto::Kind::state_abs_vel:
+    case proto::Kind::status:
+    case proto::Kind::ref_check: return true;
+    case proto::Kind::sync:
+    case proto::Kind::sensor_pos:
+    case proto::Kind::sensor_vel:
+    case proto::Kind::actuator: break;
+  }
+  return false;
+}
+
+}  // namespace
+
+VehicleNode::VehicleNode(const NodeConfig& cfg, hal::CanPort& bus, hal::PositionSensor& sensor,
+                         hal::Actuator& actuator) noexcept
+    : cfg_(cfg), bus_(bus), sensor_(sensor), actuator_(actuator) {
+  cfg_error_ = cfg.validate();
+  if (cfg_error_ == NodeConfigError::ok && ctrl_.configure(cfg.controller, cfg.init) != fc::ConfigError::Ok) {
+    cfg_error_ = NodeConfigError::controller;  // unreachable after validate(); kept as a guard
+  }
+  if (cfg_error_ == NodeConfigError::ok) {
+    // The only division of the node: once, here. blend_ticks in 1..65535.
+    blend_inv_q16_ = (q16_one + cfg.blend_ticks / 2u) / cfg.blend_ticks;
+  }
+  blend_k_ = cfg.blend_ticks;
+  source_ = (cfg.lead == no_vehicle || cfg.controller.law == fc::Law::RateFree) ? LeadSource::reference
+                                                                                 : LeadSource::slot;
+}
+
+bool VehicleNode::fresh(const Stream& s, std::uint32_t now) const noexcept {
+  return s.heard && !s.seq.stale(now, cfg_.lead_timeout_ticks);
+}
+
+fc::RefSample VehicleNode::reference_at(std::uint32_t now) const noexcept {
+  const std::uint32_t n = now - cfg_.t0_tick;
+  fc::RefSample s;
+  s.axis[0] = fc::reference_axis(cfg_.reference.axis[0], cfg_.reference.rate_hz, n);
+  s.axis[1] = fc::reference_axis(cfg_.reference.axis[1], cfg_.reference.rate_hz, n);
+  return s;
+}
+
+proto::CanState VehicleNode::can_state() const noexcept {
+  switch (bus_.state()) {
+    case hal::CanState::bus_off: return proto::CanState::bus_off;
+    case hal::CanState::error_passive: return proto::CanState::error_passive;
+    case hal::CanState::error_active: break;
+  }
+  const hal::CanCounters c = bus_.counters();
+  return (c.tec >= 96 || c.rec >= 96) ? proto::CanState::error_warning : proto::CanState::error_active;
+}
+
+// ---------------------------------------------------------------- 1. sensor
+
+void VehicleNode::read_sensor(std::uint32_t now) noexcept {
+  hal::PositionSample s;
+  const hal::SensorStatus st = sensor_.read(s);
+  const bool usable = st == hal::SensorStatus::ok &&
+                      (s.velocity_valid || cfg_.controller.rate_source != fc::RateSource::Measured);
+  if (!usable) {
+    ++counters_.sensor_misses;
+    return;
+  }
+  if (!have_sample_) {
+    // Estimator initial states are given relative to the first position (node_config.hpp).
+    fc::ControllerInit init = cfg_.init;
+    init.obs_p[0] = s.x.plus(cfg_.init.obs_p[0]);
+    init.obs_p[1] = s.y.plus(cfg_.init.obs_p[1]);
+    init.filt_z[0] = s.x.plus(cfg_.init.filt_z[0]);
+    init.filt_z[1] = s.y.plus(cfg_.init.filt_z[1]);
+    ctrl_.reset(init);
+  }
+  sample_ = s;
+  have_sample_ = true;
+  last_sample_tick_ = now;
+}
+
+// ---------------------------------------------------------------- 2. receive
+
+void VehicleNode::drain(std::uint32_t now) noexcept {
+  std::uint16_t taken = 0;
+  while (taken < cfg_.rx_budget) {
+    hal::CanFrame f;
+    const hal::CanStatus st = bus_.receive(f);
+    if (st == hal::CanStatus::empty) break;
+    ++taken;
+    if (st == hal::CanStatus::overrun) {
+      ++counters_.rx_overruns;
+      continue;
+    }
+    if (st != hal::CanStatus::ok) {
+      ++counters_.rx_errors;
+      break;
+    }
+    ++counters_.rx_frames;
+    handle(f, now);
+  }
+  report_.frames_taken = taken;
+}
+
+void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
+  // Order of the checks (docs/node.md, "Rejection reasons"): each bad frame is counted
+  // against exactly one reason, the first that applies.
+  const proto::ParsedId p = proto::parse_id(f.id, f.extended);
+  if (f.remote || !p.ok()) {
+    rejects_.bump(proto::Reject::unknown_id);
+    return;
+  }
+  if (transmitted_by_node(p.kind) && proto::claims_sender(p, cfg_.id)) {
+    rejects_.bump(proto::Reject::spoof);
+    return;
+  }
+  if (f.len != proto::frame_length(p.kind)) {
+    rejects_.bump(proto::Reject::wrong_length);
+    return;
+  }
+  switch (p.kind) {
+    case proto::Kind::state_dev: {
+      Stream* s = nullptr;
+      if (cfg_.lead != no_vehicle && p.node == cfg_.lead) s = &lead_;
+      if (cfg_.lead_lead != no_vehicle && p.node == cfg_.lead_lead) s = &lead_lead_;
+      if (s == nullptr) {
+        ++counters_.ignored;
+        return;
+      }
+      proto::StateDev m;
+      const proto::DecodeStatus ds = proto::decode(f, m, cfg_.scale);
+      if (ds != proto::DecodeStatus::ok) {
+        rejects_.bump(proto::reject_reason(ds));
+        return;
+      }
+      // The counter is the low 4 bits of the sender's tick of the sample. Age 15 is
+      // read as "one tick ahead" (the sender saw the SYNC first), not as old.
+      std::uint32_t age = (now - m.seq) & (proto::seq_modulus - 1u);
+      if (age == proto::seq_modulus - 1u) age = 0;
+      if (!cfg_.check_frame_age) {
+        age = 0;
+      } else if (age > cfg_.max_frame_age_ticks) {
+        rejects_.bump(proto::Reject::stale);
+        return;
+      }
+      if (!s->seq.observe(m.seq, now).accepted()) {
+        rejects_.bump(proto::Reject::sequence);
+        return;
+      }
+      s->dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
+      s->tick = now - age;
+      s->heard = true;
+      ++counters_.used;
+      return;
+    }
+    case proto::Kind::ref_check: {
+      proto::RefCheck m;
+      const proto::DecodeStatus ds = proto::decode(f, m);
+      if (ds != proto::DecodeStatus::ok) {
+        rejects_.bump(proto::reject_reason(ds));
+        return;
+      }
+      if (!cfg_.check_reference) {
+        ++counters_.ignored;
+        return;
+      }
+      ref_mismatch_ = m.check != cfg_.ref_check || m.version != proto::protocol_version;
+      ++counters_.used;
+      return;
+    }
+    case proto::Kind::sync:
+    case proto::Kind::state_abs_pos:
+    case proto::Kind::state_abs_vel:
+    case proto::Kind::sensor_pos:
+    case proto::Kind::sensor_vel:
+    case proto::Kind::actuator:
+    case proto::Kind::status: break;
+  }
+  ++counters_.ignored;  // the tick comes from the PeriodTick; the rest is for others
+}
+
+// ---------------------------------------------------------------- 3. mode
+
+void VehicleNode::choose_source(std::uint32_t now) noexcept {
+  LeadSource next = LeadSource::reference;
+  if (cfg_.lead == no_vehicle || cfg_.controller.law == fc::Law::RateFree) {
+    next = LeadSource::reference;
+  } else if (fresh(lead_, now)) {
+    next = LeadSource::lead;
+    lost_ = false;
+  } else if (cfg_.lead_lead != no_vehicle && fresh(lead_lead_, now)) {
+    next = LeadSource::lead_lead;
+    lost_ = false;
+  } else if (!lead_.heard && !lead_lead_.heard && now - start_tick_ <= cfg_.lead_timeout_ticks) {
+    next = LeadSource::slot;  // start-up grace: nothing heard yet, not yet lost
+  } else {
+    if (!lost_) {
+      lost_ = true;
+      lost_tick_ = now;
+      hold_dev_ = dev_used_;
+    }
+    next = (now - lost_tick_ < cfg_.hold_ticks) ? LeadSource::hold : LeadSource::slot;
+  }
+  if (next != source_) {
+    blend_from_ = dev_used_;
+    blend_k_ = 0;
+    source_ = next;
+  }
+}
+
+Deviation VehicleNode::extrapolated(const Stream& s, std::uint32_t now) const noexcept {
+  // The lead keeps its deviation rate over the frame's age: dx(now) = dx + dvx T. The
+  // reference part of the lead's motion (v_r T + a_r T^2 / 2) is exact already, since
+  // the absolute lead state is rebuilt from the reference at `now` (docs/node.md).
+  std::uint32_t ticks = now - s.tick;
+  if (ticks > cfg_.lead_timeout_ticks) ticks = cfg_.lead_timeout_ticks;
+  const std::int64_t t_q30 = static_cast<std::int64_t>(ticks) * cfg_.controller.period.raw;  // < 2^47
+  const fx::Time t = fx::Time::from_raw(fx::sat32(fx::shift_round64(t_q30, 30 - fx::Time::frac_bits)));
+  return Deviation{s.dev.dx + fx::mul<16>(s.dev.dvx, t), s.dev.dy + fx::mul<16>(s.dev.dvy, t), s.dev.dvx,
+                   s.dev.dvy};
+}
+
+Deviation VehicleNode::blended(const Deviation& target) noexcept {
+  if (blend_k_ < cfg_.blend_ticks) ++blend_k_;
+  if (blend_k_ >= cfg_.blend_ticks) return target;  // exactly the target at the end of the ramp
+  const std::uint32_t w = blend_k_ * blend_inv_q16_;  // < 2^16 here: k < N, inv ~ 2^16 / N
+  const std::uint32_t wc = w < q16_one ? w : q16_one;
+  return Deviation{mix(blend_from_.dx, target.dx, wc), mix(blend_from_.dy, target.dy, wc),
+                   mix(blend_from_.dvx, target.dvx, wc), mix(blend_from_.dvy, target.dvy, wc)};
+}
+
+// ---------------------------------------------------------------- 4.-6. law, actuate, publish
+
+bool VehicleNode::send(const proto::EncodeResult& r) noexcept {
+  if (!r.ok()) {
+    ++counters_.tx_failures;
+    return false;
+  }
+  if (bus_.send(r.frame) != hal::CanStatus::ok) {
+    ++counters_.tx_failures;
+    return false;
+  }
+  ++counters_.tx_frames;
+  return true;
+}
+
+void VehicleNode::command_zero(std::uint32_t now) noexcept {
+  hal::ActuatorCommand cmd;
+  cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
+  cmd.tick = now;
+  report_.command = cmd;
+  report_.actuator = actuator_.command(cmd);
+}
+
+void VehicleNode::run_law(std::uint32_t now) noexcept {
+  const fc::RefSample ref = reference_at(now);
+  fc::ControllerInput in;
+  in.tick = now;
+  in.ref = ref;
+  in.x = sample_.x;
+  in.y = sample_.y;
+  in.vx = sample_.vx;
+  in.vy = sample_.vy;
+  in.lead_valid = true;  // the node substitutes the lead itself (blended), see choose_source
+  if (source_ != LeadSource::reference) {
+    const fc::ControllerConfig& c = cfg_.controller;
+    const fx::Dist dlx = c.ref_offset[0] - c.lead_offset[0];  // D_lead = D - d
+    const fx::Dist dly = c.ref_offset[1] - c.lead_offset[1];
+    in.lead.x = ref.axis[0].p.plus(-dlx).plus(dev_used_.dx);
+    in.lead.y = ref.axis[1].p.plus(-dly).plus(dev_used_.dy);
+    in.lead.vx = ref.axis[0].v + dev_used_.dvx;
+    in.lead.vy = ref.axis[1].v + dev_used_.dvy;
+  }
+  in.lead.tick = now;  // already brought to `now` (extrapolated): no further extrapolation
+  const fc::ControllerOutput out = ctrl_.step(in);
+  report_.control = out;
+  report_.law_ran = true;
+
+  hal::ActuatorCommand cmd;
+  cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
+  cmd.v_dot = out.v_dot;
+  cmd.omega = out.omega;
+  cmd.tick = now;
+  report_.command = cmd;
+  report_.actuator = actuator_.command(cmd);
+  if ((out.flags & (fc::kAccelLimited | fc::kOmegaLimited)) != 0 || report_.actuator == hal::ActuatorStatus::saturated) {
+    report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::actuator_limited);
+  }
+  publish_state(now, ref);
+}
+
+void VehicleNode::publish_state(std::uint32_t now, const fc::RefSample& ref) noexcept {
+  const fc::ControllerConfig& c = cfg_.controller;
+  const fc::VehicleState& p = report_.control.publish;
+  proto::StateDev m;
+  m.vehicle = cfg_.id;
+  m.seq = static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u));
+  m.dx = fx::delta<16>(p.x, ref.axis[0].p.plus(-c.ref_offset[0]));
+  m.dy = fx::delta<16>(p.y, ref.axis[1].p.plus(-c.ref_offset[1]));
+  m.dvx = p.vx - ref.axis[0].v;
+  m.dvy = p.vy - ref.axis[1].v;
+  m.has_velocity = true;
+  const proto::EncodeResult r = proto::encode(m, cfg_.scale);
+  if (r.clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
+  report_.published = send(r);
+}
+
+proto::Status VehicleNode::status_message() const noexcept {
+  proto::Status m;
+  m.vehicle = cfg_.id;
+  m.seq = status_seq_;
+  m.mode = report_.mode;
+  m.law = law_code(cfg_.controller);
+  m.faults = static_cast<std::uint8_t>(faults_accum_ | report_.faults);
+  m.rejects = rejects_.wire();
+  m.can_state = can_state();
+  return m;
+}
+
+void VehicleNode::send_status(std::uint32_t now) noexcept {
+  (void)now;
+  report_.status_sent = send(proto::encode(status_message()));
+  status_seq_ = static_cast<std::uint8_t>((status_seq_ + 1u) & (proto::seq_modulus - 1u));
+  faults_accum_ = 0;
+  if (cfg_.check_reference) {
+    proto::RefCheck rc;
+    rc.node = cfg_.id;
+    rc.seq = ref_seq_;
+    rc.check = cfg_.ref_check;
+    (void)send(proto::encode(rc));
+    ref_seq_ = static_cast<std::uint8_t>((ref_seq_ + 1u) & (proto::seq_modulus - 1u));
+  }
+}
+
+// ---------------------------------------------------------------- the period
+
+const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
+  const std::uint32_t now = t.number;
+  if (!started_) {
+    started_ = true;
+    start_tick_ = now;
+  }
+  ++counters_.steps;
+  counters_.ticks_missed += t.missed;
+
+  report_ = StepReport{};
+  report_.tick = now;
+
+  if (cfg_error_ != NodeConfigError::ok) {
+    report_.mode = proto::Mode::fault;
+    report_.faults = proto::fault::config_error;
+    // Drain so that the queue does not overflow; nothing received is used.
+    std::uint16_t n = 0;
+    hal::CanFrame f;
+    while (n < max_rx_budget && bus_.receive(f) != hal::CanStatus::empty) ++n;
+    report_.frames_taken = n;
+    command_zero(now);
+  } else {
+    read_sensor(now);                         // 1
+    drain(now);                               // 2
+    choose_source(now);                       // 3
+    const Deviation target = source_ == LeadSource::lead        ? extrapolated(lead_, now)
+                             : source_ == LeadSource::lead_lead ? extrapolated(lead_lead_, now)
+                             : source_ == LeadSource::hold      ? hold_dev_
+                                                                : Deviation{};
+    dev_used_ = source_ == LeadSource::reference ? Deviation{} : blended(target);
+    report_.source = source_;
+    report_.lead_dev = dev_used_;
+
+    const bool sensor_timed_out = have_sample_ && now - last_sample_tick_ > cfg_.sensor_timeout_ticks;
+    const bool grace = source_ == LeadSource::slot && !lost_;
+    if (!have_sample_) {
+      report_.mode = proto::Mode::init;
+    } else if (sensor_timed_out) {
+      report_.mode = proto::Mode::fault;
+    } else if (grace) {
+      report_.mode = proto::Mode::init;
+    } else {
+      switch (source_) {
+        case LeadSource::reference:
+        case LeadSource::lead:
+        case LeadSource::lead_lead: report_.mode = proto::Mode::normal; break;
+        case LeadSource::hold: report_.mode = proto::Mode::lead_lost; break;
+        case LeadSource::slot: report_.mode = proto::Mode::reference_only; break;
+      }
+    }
+    if (sensor_timed_out) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::sensor_timeout);
+    if (lost_ || source_ == LeadSource::lead_lead) {
+      report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::lead_stale);
+    }
+    if (ref_mismatch_) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::ref_mismatch);
+    if (t.missed != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::sync_lost);
+
+    if (have_sample_ && !sensor_timed_out) {
+      run_law(now);                           // 4, 5, 6 (state frame)
+    } else {
+      command_zero(now);
+    }
+    if (report_.actuator != hal::ActuatorStatus::ok && report_.actuator != hal::ActuatorStatus::saturated) {
+      ++counters_.actuator_failures;
+    }
+  }
+  if (bus_.state() != hal::CanState::error_active) {
+    report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::bus_error);
+  }
+  if (report_.mode != last_mode_) {
+    ++counters_.mode_changes;
+    last_mode_ = report_.mode;
+  }
+  if (status_due_ == 0) {
+    send_status(now);                         // 6 (status, at its lower rate)
+    status_due_ = cfg_error_ == NodeConfigError::ok ? cfg_.status_period_ticks - 1u : 9u;
+  } else {
+    --status_due_;
+    faults_accum_ = static_cast<std::uint8_t>(faults_accum_ | report_.faults);
+  }
+  return report_;
+}
+
+}  // namespace fnode

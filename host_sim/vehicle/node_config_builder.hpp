@@ -1,0 +1,57 @@
+// Host side: a vehicle node's static configuration (fnode::NodeConfig) from a scenario
+// (host_sim/scenario) through the gain design (host_sim/design). The vehicle process and
+// the node tests build their configurations here; a target image would write the same
+// struct as a literal (docs/node.md, "Configuration").
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "control/vehicle_controller.hpp"
+#include "design/design.hpp"
+#include "node/node_config.hpp"
+#include "protocol/reference.hpp"
+#include "scenario/scenario.hpp"
+
+namespace vehicle {
+
+/// Node timing in control periods, on top of what the scenario says (docs/node.md,
+/// "Timeouts"). The defaults suit 100 Hz: loss declared after 0.1 TU, held 0.2 TU,
+/// every switch ramped over 0.25 TU.
+struct NodeTiming {
+  std::uint32_t lead_timeout_ticks{10};
+  std::uint32_t hold_ticks{20};
+  std::uint32_t blend_ticks{25};
+  std::uint8_t max_frame_age_ticks{4};
+  bool check_frame_age{true};
+  std::uint32_t sensor_timeout_ticks{5};
+  std::uint32_t status_period_ticks{10};
+  std::uint16_t rx_budget{32};
+  bool substitute_lead_lead{true};  ///< configure the lead's lead as a substitute
+  bool check_reference{true};
+};
+
+/// The gain-design parameters of vehicle `id` in scenario `s` (D = -slot, d = D - D_lead,
+/// the vehicle's gains, the scenario's estimator and limits, heading0 = initial psi).
+/// Throws std::invalid_argument for an unknown id or parameters the design rejects.
+design::PhysicalParams physical_params(const scenario::Scenario& s, int id);
+
+/// The shared reference of the scenario, as every node quantises it.
+fc::ReferenceConfig reference_config(const scenario::Scenario& s);
+
+/// The reference check value every node of scenario `s` agrees on (proto::reference_check
+/// of the scenario's reference, control period and deviation scale).
+std::uint32_t reference_check(const scenario::Scenario& s, proto::DevScale scale = proto::DevScale::nondimensional());
+
+/// Estimator initial states of vehicle `id`, relative to its first position sample (as
+/// fnode::NodeConfig::init wants them): the observer starts at the true initial velocity
+/// plus scenario::estimator_perturbation; the passive filter at the discrete steady state
+/// of the reference rate (what the double model does), perturbed in phi units.
+fc::ControllerInit controller_init(const scenario::Scenario& s, int id, const fc::ControllerConfig& c);
+
+/// The complete, validated node configuration of vehicle `id`. Throws
+/// std::invalid_argument with the reason (fnode::to_string of the error) when
+/// NodeConfig::validate() fails.
+fnode::NodeConfig make_node_config(const scenario::Scenario& s, int id, const NodeTiming& timing = {});
+
+}  // namespace vehicle
