@@ -133,6 +133,23 @@ class SeqTracker {
   SeqCounts counts_{};
 };
 
+/// Age in ticks of a sample whose frame counter is the low 4 bits of the tick it was
+/// sampled at (the rule for STATE_*, SENSOR_* and ACTUATOR frames in lockstep), seen at
+/// receiver tick `now`: (now - seq) mod 16. Meaningful for ages below 16 ticks; a
+/// receiver rejects the sample as stale when the age exceeds its limit
+/// (docs/protocol.md, "Staleness").
+[[nodiscard]] constexpr std::uint32_t sample_age(std::uint32_t now, std::uint32_t seq) noexcept {
+  return (now - seq) & 0xFu;
+}
+
+/// Default staleness limits in control ticks (docs/protocol.md, "Staleness"): a lead
+/// state older than max_state_age is not used; after lead_lost_ticks without a usable
+/// one the follower enters Mode::lead_lost; after sync_lost_ticks without SYNC a vehicle
+/// sets fault::sync_lost.
+inline constexpr std::uint32_t max_state_age = 2;
+inline constexpr std::uint32_t lead_lost_ticks = 5;
+inline constexpr std::uint32_t sync_lost_ticks = 3;
+
 /// The tracker for the 4-bit counters of the periodic frames.
 using FrameSeqTracker = SeqTracker<4>;
 /// The tracker for the 32-bit SYNC tick.

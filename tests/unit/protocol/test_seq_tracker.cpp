@@ -175,3 +175,11 @@ TEST(SeqTracker, RandomChannelAgainstShadowModel) {
     CHECK_EQUAL(lost, t.counts().lost);
   }
 }
+
+TEST(SeqTracker, SampleAgeFromTheTickCounter) {
+  CHECK_EQUAL(1u, proto::sample_age(100, 99 % 16));
+  CHECK_EQUAL(0u, proto::sample_age(16, 0));
+  CHECK_EQUAL(2u, proto::sample_age(0x10000001u, 0xF));  // across the 4-bit wrap
+  CHECK_EQUAL(15u, proto::sample_age(5, 6));               // from the future: looks maximally old
+  CHECK(proto::sample_age(5, 6) > proto::max_state_age);
+}

@@ -15,3 +15,7 @@ add_test(NAME protocol_dbc_up_to_date
   COMMAND ${_py} ${CMAKE_SOURCE_DIR}/host_sim/tools/gen_dbc.py --check
           --output ${CMAKE_SOURCE_DIR}/docs/formation.dbc)
 set_tests_properties(protocol_dbc_decode protocol_dbc_up_to_date PROPERTIES LABELS "unit;python")
+add_test(NAME protocol_bus_budget
+  COMMAND ${_py} ${CMAKE_SOURCE_DIR}/host_sim/tools/bus_budget.py --verify
+          --check-doc ${CMAKE_SOURCE_DIR}/docs/protocol.md)
+set_tests_properties(protocol_bus_budget PROPERTIES LABELS "unit;python")
