@@ -14,7 +14,8 @@ formation_add_target_test(NAME heap_selftest SOURCES images/heap_selftest.cpp WI
 include(ExternalProject)
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
-set(FORMATION_GOLDEN_GROUPS fixed CACHE STRING "golden groups (one image each)")
+# One generated source and one image per group (golden_groups.hpp lists them).
+set(FORMATION_GOLDEN_GROUPS fixed control)
 set(_gen_bin ${CMAKE_CURRENT_BINARY_DIR}/golden_host)
 set(_gen_exe ${_gen_bin}/formation_golden_gen)
 set(_golden_outputs "")

@@ -29,10 +29,12 @@ endif()
 # Seed and size of the recorded sets (the cross builds pass the same values).
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
-set(FORMATION_GOLDEN_GROUPS fixed CACHE STRING "golden groups (one image each)")
+# One generated source and one image per group (golden_groups.hpp lists them).
+set(FORMATION_GOLDEN_GROUPS fixed control)
 
 add_executable(formation_golden_gen gen_golden.cpp)
-target_include_directories(formation_golden_gen PRIVATE ${FORMATION_ROOT}/tests/target ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(formation_golden_gen PRIVATE ${FORMATION_ROOT}/tests/target ${CMAKE_CURRENT_SOURCE_DIR}
+  ${FORMATION_ROOT}/host_sim)
 target_link_libraries(formation_golden_gen PRIVATE formation_core formation_host_warnings)
 
 if(_golden_standalone)
@@ -59,8 +61,9 @@ endforeach()
 
 add_executable(golden_host_check golden_host_check.cpp ${_golden_srcs})
 target_include_directories(golden_host_check PRIVATE ${FORMATION_ROOT}/tests/target)
-target_compile_definitions(golden_host_check PRIVATE
-  $<$<IN_LIST:control,${FORMATION_GOLDEN_GROUPS}>:GOLDEN_HAS_CONTROL=1>)
+if("control" IN_LIST FORMATION_GOLDEN_GROUPS)
+  target_compile_definitions(golden_host_check PRIVATE GOLDEN_HAS_CONTROL=1)
+endif()
 target_link_libraries(golden_host_check PRIVATE formation_core formation_firmware_flags)
 add_test(NAME golden_host_check COMMAND golden_host_check)
 set_tests_properties(golden_host_check PROPERTIES LABELS "unit;golden")

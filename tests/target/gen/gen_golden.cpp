@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
   }
   for (std::size_t i = 0; i < g->n_seq; ++i) {
     const golden::SeqOp& op = g->seq[i];
-    std::vector<golden::Word> words = golden::gen::record_sequence(op, a.count, rng);
+    std::vector<golden::Word> words = golden::gen::record_sequence(op, a.count, rng, golden::gen::driver_for(op.name));
     emit(op.name, op.n_in, op.n_out, words);
   }
 

@@ -1,16 +1,20 @@
 // The golden groups known to the host tools; one generated source and one target image
-// per group. A new group: an ops_<name>.hpp, a line here, a line in CMakeLists.txt.
+// per group. A new group: an ops_<name>.hpp, a line here, its name in
+// FORMATION_GOLDEN_GROUPS (tests/target/gen/CMakeLists.txt, tests/target/CMakeLists.txt).
 #pragma once
 
 #include <string>
 
 #include "golden/golden.hpp"
+#include "golden/ops_control.hpp"
 #include "golden/ops_fixed.hpp"
+#include "golden_drivers.hpp"
 
 namespace golden::gen {
 
 inline const Group* find_group(const std::string& name) {
   if (name == "fixed") return &kFixedGroup;
+  if (name == "control") return &kControlGroup;
   return nullptr;
 }
 

@@ -44,17 +44,30 @@ constexpr void put64(Word* w, std::int64_t v) noexcept {
 }
 }  // namespace detail
 
-template <>
-struct Codec<std::int32_t> {
+/// Integers up to 32 bits (int8_t .. uint32_t, int, long on arm-none-eabi), one word.
+template <class T>
+  requires(std::is_integral_v<T> && !std::is_same_v<T, bool> && sizeof(T) <= 4)
+struct Codec<T> {
   static constexpr std::size_t words = 1;
-  [[nodiscard]] static constexpr std::int32_t get(const Word* w) noexcept { return w[0]; }
-  static constexpr void put(Word* w, std::int32_t v) noexcept { w[0] = v; }
+  [[nodiscard]] static constexpr T get(const Word* w) noexcept { return static_cast<T>(w[0]); }
+  static constexpr void put(Word* w, T v) noexcept { w[0] = static_cast<Word>(v); }
 };
-template <>
-struct Codec<std::uint32_t> {
-  static constexpr std::size_t words = 1;
-  [[nodiscard]] static constexpr std::uint32_t get(const Word* w) noexcept { return static_cast<std::uint32_t>(w[0]); }
-  static constexpr void put(Word* w, std::uint32_t v) noexcept { w[0] = static_cast<Word>(v); }
+/// 64-bit integers, two words (low first).
+template <class T>
+  requires(std::is_integral_v<T> && sizeof(T) == 8)
+struct Codec<T> {
+  static constexpr std::size_t words = 2;
+  [[nodiscard]] static constexpr T get(const Word* w) noexcept { return static_cast<T>(detail::get64(w)); }
+  static constexpr void put(Word* w, T v) noexcept { detail::put64(w, static_cast<std::int64_t>(v)); }
+};
+/// Enumerations, as their underlying integer.
+template <class T>
+  requires std::is_enum_v<T>
+struct Codec<T> {
+  using U = std::underlying_type_t<T>;
+  static constexpr std::size_t words = Codec<U>::words;
+  [[nodiscard]] static constexpr T get(const Word* w) noexcept { return static_cast<T>(Codec<U>::get(w)); }
+  static constexpr void put(Word* w, T v) noexcept { Codec<U>::put(w, static_cast<U>(v)); }
 };
 template <>
 struct Codec<bool> {
@@ -62,19 +75,18 @@ struct Codec<bool> {
   [[nodiscard]] static constexpr bool get(const Word* w) noexcept { return (w[0] & 1) != 0; }
   static constexpr void put(Word* w, bool v) noexcept { w[0] = v ? 1 : 0; }
 };
-template <>
-struct Codec<std::int64_t> {
-  static constexpr std::size_t words = 2;
-  [[nodiscard]] static constexpr std::int64_t get(const Word* w) noexcept { return detail::get64(w); }
-  static constexpr void put(Word* w, std::int64_t v) noexcept { detail::put64(w, v); }
-};
-template <>
-struct Codec<std::uint64_t> {
-  static constexpr std::size_t words = 2;
-  [[nodiscard]] static constexpr std::uint64_t get(const Word* w) noexcept {
-    return static_cast<std::uint64_t>(detail::get64(w));
+/// Arrays, element after element.
+template <class T, std::size_t N>
+struct Codec<std::array<T, N>> {
+  static constexpr std::size_t words = N * Codec<T>::words;
+  [[nodiscard]] static constexpr std::array<T, N> get(const Word* w) noexcept {
+    std::array<T, N> a{};
+    for (std::size_t i = 0; i < N; ++i) a[i] = Codec<T>::get(w + i * Codec<T>::words);
+    return a;
   }
-  static constexpr void put(Word* w, std::uint64_t v) noexcept { detail::put64(w, static_cast<std::int64_t>(v)); }
+  static constexpr void put(Word* w, const std::array<T, N>& a) noexcept {
+    for (std::size_t i = 0; i < N; ++i) Codec<T>::put(w + i * Codec<T>::words, a[i]);
+  }
 };
 template <int F>
 struct Codec<fx::Q<F>> {
@@ -203,6 +215,25 @@ struct SeqOp {
   void (*reset)() noexcept;
   PureFn step;
 };
+
+/// One table entry for a stateful op: Step is a function (decoded inputs -> result)
+/// over a static instance that Reset re-initialises; Dom per input word as for pure().
+template <auto Step, auto Reset, Dom... D>
+[[nodiscard]] constexpr SeqOp seq(const char* name) noexcept {
+  using A = Adapt<Step>;
+  static_assert(sizeof...(D) == A::n_in, "golden::seq: give one Dom per input word");
+  return SeqOp{name, static_cast<std::uint8_t>(A::n_in), static_cast<std::uint8_t>(A::n_out),
+               std::array<Dom, kMaxWords>{D...}, Reset, &A::call};
+}
+
+/// The same with every input word drawn as `All` (ops normally fed by a recorded run).
+template <auto Step, auto Reset, Dom All>
+[[nodiscard]] constexpr SeqOp seq_all(const char* name) noexcept {
+  using A = Adapt<Step>;
+  std::array<Dom, kMaxWords> dom{};
+  for (auto& d : dom) d = All;
+  return SeqOp{name, static_cast<std::uint8_t>(A::n_in), static_cast<std::uint8_t>(A::n_out), dom, Reset, &A::call};
+}
 
 // ------------------------------------------------------------------ recorded data
 

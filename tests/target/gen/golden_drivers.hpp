@@ -1,0 +1,84 @@
+// Host-only drivers of the golden sequence ops: the closed-loop run along which the
+// VehicleController sets are recorded. A follower (the op's own controller instance,
+// configured by the op's reset) tracks a lead vehicle one slot ahead; the lead runs its
+// own host-side controller on the reference (LeadSource::Reference). Both vehicles are
+// RK4 unicycles (host_sim/world/unicycle.hpp) in double precision, measured exactly
+// (rounded to the fixed formats); the lead's broadcast reaches the follower one period
+// late, and is lost for ticks 120..129 (lead_valid = false) to cover the substitution.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <random>
+
+#include "control/reference.hpp"
+#include "control/vehicle_controller.hpp"
+#include "fixed/host_convert.hpp"
+#include "golden/golden.hpp"
+#include "golden/ops_control.hpp"
+#include "golden_inputs.hpp"
+#include "world/unicycle.hpp"
+
+namespace golden::gen {
+
+struct ClosedLoop {
+  static constexpr double kDt = 0.01;
+  static inline sim::UnicycleState follower{};
+  static inline sim::UnicycleState lead{};
+  static inline fc::VehicleController lead_vc{};
+  static inline fc::Reference reference{};
+  static inline fc::VehicleState lead_broadcast{};
+
+  static fc::ControllerInput measure(std::uint32_t tick, const sim::UnicycleState& s) {
+    fc::ControllerInput in{};
+    in.tick = tick;
+    in.ref = reference.sample(tick);
+    in.x = fx::host::to_pos(s.x);
+    in.y = fx::host::to_pos(s.y);
+    in.vx = fx::host::to_q<16>(s.v * std::cos(s.psi));
+    in.vy = fx::host::to_q<16>(s.v * std::sin(s.psi));
+    return in;
+  }
+  static sim::UnicycleInput command(const fc::ControllerOutput& o) {
+    return sim::UnicycleInput{fx::host::to_double(o.v_dot), fx::host::to_double(o.omega)};
+  }
+
+  static bool drive(std::uint32_t k, const Word* prev_out, Word* in, std::mt19937_64& /*rng*/) {
+    if (k == 0) {
+      follower = sim::UnicycleState{fx::host::to_double(control::kFollowerX0), fx::host::to_double(control::kFollowerY0),
+                                    0.2, 0.3};
+      lead = sim::UnicycleState{0.05, -0.02, 0.0, 0.5};
+      if (reference.configure(control::kReference) != fc::ReferenceError::Ok) return false;
+      const auto cfg = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured,
+                                                  fc::LeadSource::Reference);
+      if (lead_vc.configure(cfg, control::controller_init(fx::host::to_pos(lead.x), fx::host::to_pos(lead.y))) !=
+          fc::ConfigError::Ok) {
+        return false;
+      }
+      lead_broadcast = fc::VehicleState{};
+    } else {
+      // The follower applies the command the op computed for the previous tick.
+      const fc::ControllerOutput prev = Codec<fc::ControllerOutput>::get(prev_out);
+      if ((prev.flags & fc::kUnconfigured) != 0) return false;
+      follower = sim::unicycle_step(follower, command(prev), kDt);
+    }
+    // The lead: measure, control, broadcast (received by the follower next tick), move.
+    const fc::ControllerOutput lead_out = lead_vc.step(measure(k, lead));
+    fc::ControllerInput fin = measure(k, follower);
+    fin.lead = lead_broadcast;
+    fin.lead_valid = k > 0 && !(k >= 120 && k < 130);
+    lead_broadcast = lead_out.publish;
+    lead = sim::unicycle_step(lead, command(lead_out), kDt);
+    Codec<fc::ControllerInput>::put(in, fin);
+    return true;
+  }
+};
+
+/// The driver for a sequence op, or nullptr for random inputs from its domains.
+inline Driver driver_for(const char* name) {
+  if (std::strstr(name, "closed loop") != nullptr) return &ClosedLoop::drive;
+  return nullptr;
+}
+
+}  // namespace golden::gen
