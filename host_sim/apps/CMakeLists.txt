@@ -5,3 +5,8 @@ target_link_libraries(formation-model PRIVATE formation_sim CLI11::CLI11)
 # Single-process closed loop of the fixed-point controllers (docs/control.md).
 add_executable(formation-single formation_single.cpp)
 target_link_libraries(formation-single PRIVATE formation_design CLI11::CLI11)
+
+# The SIL demo launcher (docs/simulator.md).
+add_executable(formation-demo formation_demo.cpp)
+target_link_libraries(formation-demo PRIVATE formation_sim CLI11::CLI11)
+target_compile_definitions(formation-demo PRIVATE FORMATION_TOOLS_DIR="${CMAKE_SOURCE_DIR}/host_sim/tools")

@@ -4,3 +4,9 @@ formation_add_test(NAME test_scenario
   LIBS formation_scenario formation_sim)
 target_compile_definitions(test_scenario PRIVATE
   FORMATION_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/host_sim/scenarios")
+
+formation_add_test(NAME test_supervisor SOURCES ../main.cpp test_supervisor.cpp LIBS formation_sim)
+
+formation_add_test(NAME test_demo_launcher SOURCES ../main.cpp test_demo_launcher.cpp LIBS formation_sim)
+target_compile_definitions(test_demo_launcher PRIVATE FORMATION_DEMO_BIN="$<TARGET_FILE:formation-demo>")
+add_dependencies(test_demo_launcher formation-demo)
