@@ -6,3 +6,5 @@ if(TARGET formation_hal_linux)
   formation_add_test(NAME test_hal_linux SOURCES ../main.cpp test_linux_clock.cpp
     LIBS formation_hal_linux)
 endif()
+formation_add_test(NAME test_hal_bxcan SOURCES ../main.cpp test_bxcan.cpp
+  LIBS formation_hal_stm32f4)
