@@ -216,10 +216,13 @@ DecodeStatus decode(const hal::CanFrame& f, SensorVel& out) noexcept { return de
 EncodeResult encode(const Actuator& m) noexcept {
   EncodeResult r = start(Kind::actuator, m.vehicle);
   if (!r.ok()) return r;
+  const auto mode = static_cast<std::uint8_t>(m.mode);
+  if (mode >= actuator_mode_count) return EncodeResult{hal::CanFrame{}, EncodeStatus::bad_value, 0};
   std::uint64_t w = 0;
-  put_s(w, 0, act_bits, to_code(m.vdot.raw, 16, act_limit, 1u, r.clamped));
+  put_s(w, 0, act_bits, to_code(m.linear.raw, 16, act_limit, 1u, r.clamped));
   put_s(w, 28, act_bits, to_code(m.omega.raw, 16, act_limit, 2u, r.clamped));
   put(w, 56, seq_bits, seq_of(m.seq));
+  put(w, 60, 2, mode);
   return finish(r, w);
 }
 
@@ -230,10 +233,14 @@ DecodeStatus decode(const hal::CanFrame& f, Actuator& out) noexcept {
   if (s != DecodeStatus::ok) return s;
   const std::int64_t cv = get_s(w, 0, act_bits);
   const std::int64_t cw = get_s(w, 28, act_bits);
+  const auto mode = static_cast<std::uint8_t>(get_u(w, 60, 2));
   // -2^27 is outside the clamp range [-act_limit, act_limit]; reserved bits must be 0.
-  if (cv < -act_limit || cw < -act_limit || get_u(w, 60, 4) != 0u) return DecodeStatus::out_of_range;
+  if (cv < -act_limit || cw < -act_limit || mode >= actuator_mode_count || get_u(w, 62, 2) != 0u) {
+    return DecodeStatus::out_of_range;
+  }
   out.vehicle = node;
-  out.vdot = fx::Accel::from_raw(from_code(cv, 16));
+  out.mode = static_cast<ActuatorMode>(mode);
+  out.linear = fx::Q<16>::from_raw(from_code(cv, 16));
   out.omega = fx::Rate::from_raw(from_code(cw, 16));
   out.at_limit = static_cast<std::uint8_t>((at_limit(cv, act_limit) ? 1u : 0u) | (at_limit(cw, act_limit) ? 2u : 0u));
   out.seq = static_cast<std::uint8_t>(get_u(w, 56, seq_bits));

@@ -29,6 +29,7 @@ FUNCTION_CODE = {"SYNC": 1, "STATE_DEV": 2, "STATE_ABS_POS": 3, "STATE_ABS_VEL":
                  "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9}
 MODES = ["init", "normal", "lead_lost", "reference_only", "fault", "safe_stop"]
 LAWS = ["full_state", "luenberger", "passive_filter", "rate_free"]
+ACT_MODES = ["accel_rate", "speed_rate"]
 CAN_STATES = ["error_active", "error_warning", "error_passive", "bus_off"]
 FAULTS = ["sensor_timeout", "sync_lost", "lead_stale", "ref_mismatch", "state_clamped", "actuator_limited",
           "bus_error", "config_error"]
@@ -45,8 +46,10 @@ def dyadic(num, frac):
 
 
 class Sig:
-    def __init__(self, name, start, length, signed, frac=0, unit="", comment="", values=None, lo=None, hi=None):
+    def __init__(self, name, start, length, signed, frac=0, unit="", comment="", values=None, lo=None, hi=None,
+                 mux=""):
         self.name, self.start, self.length, self.signed, self.frac = name, start, length, signed, frac
+        self.mux = mux  # "M" for the multiplexor, "m<k>" for a signal present when it is k
         self.unit, self.comment, self.values = unit, comment, values or {}
         if lo is None:
             lo = -((1 << (length - 1)) - 1) if signed else 0
@@ -56,7 +59,8 @@ class Sig:
 
     def line(self):
         sign = "-" if self.signed else "+"
-        return (f' SG_ {self.name} : {self.start}|{self.length}@1{sign} ({dyadic(1, self.frac)},0) '
+        mux = f" {self.mux}" if self.mux else ""
+        return (f' SG_ {self.name}{mux} : {self.start}|{self.length}@1{sign} ({dyadic(1, self.frac)},0) '
                 f'[{dyadic(self.lo, self.frac)}|{dyadic(self.hi, self.frac)}] "{self.unit}" Vector__XXX')
 
 
@@ -98,8 +102,11 @@ def layouts(profile):
                        [pos_sig("x", 0), pos_sig("y", 30), seq(60)]),
         "SENSOR_VEL": (8, 20, "Simulator world -> vehicle: measured velocity",
                        [vel_sig("vx", 0), vel_sig("vy", 30), seq(60)]),
-        "ACTUATOR": (8, 20, "Vehicle -> simulator world: commanded v_dot and omega; bits 60..63 reserved (0)",
-                     [Sig("vdot", 0, 28, True, 16, au, "commanded acceleration; +-(2^27-1) = clamped"),
+        "ACTUATOR": (8, 20, "Vehicle -> simulator world: commanded v_dot (mode 0) or v (mode 1) and omega; "
+                            "bits 62..63 reserved (0)",
+                     [Sig("mode", 60, 2, False, values=dict(enumerate(ACT_MODES)), hi=len(ACT_MODES) - 1, mux="M"),
+                      Sig("vdot", 0, 28, True, 16, au, "commanded acceleration; +-(2^27-1) = clamped", mux="m0"),
+                      Sig("v", 0, 28, True, 16, vu, "commanded speed; +-(2^27-1) = clamped", mux="m1"),
                       Sig("omega", 28, 28, True, 16, "rad/" + vu.split("/")[1],
                           "commanded turn rate; +-(2^27-1) = clamped"), seq(56)]),
         "REF_CHECK": (6, 1000, "CRC-32 check value of the shared reference; bits 44..47 reserved (0)",

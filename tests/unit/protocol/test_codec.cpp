@@ -245,19 +245,21 @@ TEST(ProtocolCodec, ActuatorRoundTrip) {
     proto::Actuator m;
     m.vehicle = static_cast<std::uint8_t>(1 + g() % 63);
     m.seq = static_cast<std::uint8_t>(g());
-    m.vdot = fx::Accel::from_raw(draw(g, 16, proto::act_limit));
+    m.mode = static_cast<proto::ActuatorMode>(g() % proto::actuator_mode_count);
+    m.linear = fx::Q<16>::from_raw(draw(g, 16, proto::act_limit));
     m.omega = fx::Rate::from_raw(draw(g, 16, proto::act_limit));
     const auto e = proto::encode(m);
     CHECK(e.ok());
-    const Oracle ov = oracle(m.vdot.raw, 16, proto::act_limit);
+    const Oracle ov = oracle(m.linear.raw, 16, proto::act_limit);
     const Oracle ow = oracle(m.omega.raw, 16, proto::act_limit);
     CHECK_EQUAL((ov.clamped ? 1u : 0u) | (ow.clamped ? 2u : 0u), e.clamped);
     proto::Actuator d;
     CHECK(proto::decode(e.frame, d) == DecodeStatus::ok);
-    CHECK_EQUAL(ov.code, d.vdot.raw);
+    CHECK_EQUAL(ov.code, d.linear.raw);
+    CHECK(m.mode == d.mode);
     CHECK_EQUAL(ow.code, d.omega.raw);
     CHECK_EQUAL(m.seq % 16u, d.seq);
-    CHECK_EQUAL(0u, proto::bits::get_u(proto::bits::load_le(e.frame.data, 8), 60, 4));
+    CHECK_EQUAL(0u, proto::bits::get_u(proto::bits::load_le(e.frame.data, 8), 62, 2));
   }
 }
 

@@ -149,14 +149,19 @@ TEST(ProtocolRejects, OutOfRangeCodes) {
       CHECK(decode_any(k, frame(k, 9, w)) == DecodeStatus::out_of_range);
     }
   }
-  // Actuator: code -2^27 (below the clamp range) and each reserved bit.
+  // Actuator: code -2^27 (below the clamp range), undefined modes, each reserved bit.
   for (unsigned start : {0u, 28u}) {
     std::uint64_t w = 0;
     put_s(w, start, 28, -(1 << 27));
     CHECK(decode_any(Kind::actuator, frame(Kind::actuator, 9, w)) == DecodeStatus::out_of_range);
   }
-  for (unsigned b = 60; b < 64; ++b) {
+  for (unsigned b = 62; b < 64; ++b) {
     CHECK(decode_any(Kind::actuator, frame(Kind::actuator, 9, std::uint64_t{1} << b)) == DecodeStatus::out_of_range);
+  }
+  for (std::uint64_t mode = proto::actuator_mode_count; mode < 4; ++mode) {
+    std::uint64_t w = 0;
+    put(w, 60, 2, mode);
+    CHECK(decode_any(Kind::actuator, frame(Kind::actuator, 9, w)) == DecodeStatus::out_of_range);
   }
   // RefCheck: reserved bits 44..47.
   for (unsigned b = 44; b < 48; ++b) {
@@ -204,6 +209,10 @@ TEST(ProtocolRejects, EncodeRefusesIllegalNodesAndEnumerators) {
     st.vehicle = n;
     CHECK(proto::encode(st).status == proto::EncodeStatus::bad_node);
   }
+  proto::Actuator act;
+  act.vehicle = 3;
+  act.mode = static_cast<proto::ActuatorMode>(2);
+  CHECK(proto::encode(act).status == proto::EncodeStatus::bad_value);
   proto::RefCheck r;
   r.node = 64;
   CHECK(proto::encode(r).status == proto::EncodeStatus::bad_node);

@@ -179,17 +179,19 @@ int main(int argc, char** argv) {
       w.raw("seq", s);
       w.next();
     }
-    // Actuator.
-    for (int rep = 0; rep < 2; ++rep) {
+    // Actuator, both modes (the DBC multiplexes vdot / v on `mode`).
+    for (int rep = 0; rep < 3; ++rep) {
       const double amax = proto::act_limit * l16;
-      const double a = rep == 0 ? uni(-amax, amax) : -amax, om = rep == 0 ? uni(-amax, amax) : amax;
+      const double a = rep != 1 ? uni(-amax, amax) : -amax, om = rep != 1 ? uni(-amax, amax) : amax;
       proto::Actuator m;
       m.vehicle = v;
       m.seq = static_cast<std::uint8_t>(g() % 16);
-      m.vdot = to_q<16>(a);
+      m.mode = rep == 2 ? proto::ActuatorMode::speed_rate : proto::ActuatorMode::accel_rate;
+      m.linear = to_q<16>(a);
       m.omega = to_q<16>(om);
       w.frame(proto::encode(m), nn("ACTUATOR", n));
-      w.phys("vdot", a, l16);
+      w.raw("mode", static_cast<int>(m.mode));
+      w.phys(rep == 2 ? "v" : "vdot", a, l16);
       w.phys("omega", om, l16);
       w.raw("seq", m.seq);
       w.next();
