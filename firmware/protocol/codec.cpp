@@ -219,7 +219,7 @@ EncodeResult encode(const Actuator& m) noexcept {
   const auto mode = static_cast<std::uint8_t>(m.mode);
   if (mode >= actuator_mode_count) return EncodeResult{hal::CanFrame{}, EncodeStatus::bad_value, 0};
   std::uint64_t w = 0;
-  put_s(w, 0, act_bits, to_code(m.linear.raw, 16, act_limit, 1u, r.clamped));
+  put_s(w, 0, act_bits, to_code(m.vdot.raw, 16, act_limit, 1u, r.clamped));
   put_s(w, 28, act_bits, to_code(m.omega.raw, 16, act_limit, 2u, r.clamped));
   put(w, 56, seq_bits, seq_of(m.seq));
   put(w, 60, 2, mode);
@@ -240,7 +240,7 @@ DecodeStatus decode(const hal::CanFrame& f, Actuator& out) noexcept {
   }
   out.vehicle = node;
   out.mode = static_cast<ActuatorMode>(mode);
-  out.linear = fx::Q<16>::from_raw(from_code(cv, 16));
+  out.vdot = fx::Accel::from_raw(from_code(cv, 16));
   out.omega = fx::Rate::from_raw(from_code(cw, 16));
   out.at_limit = static_cast<std::uint8_t>((at_limit(cv, act_limit) ? 1u : 0u) | (at_limit(cw, act_limit) ? 2u : 0u));
   out.seq = static_cast<std::uint8_t>(get_u(w, 56, seq_bits));

@@ -195,23 +195,23 @@ using SensorVel = AbsVel<Kind::sensor_vel>;
 inline constexpr unsigned act_bits = 28;
 inline constexpr std::int32_t act_limit = (1 << (act_bits - 1)) - 1;  ///< LSB 2^-16
 
-/// What Actuator::linear carries (hal::ActuatorCommand::Mode on the wire).
+/// What Actuator::vdot carries (hal::ActuatorCommand::Mode on the wire).
 enum class ActuatorMode : std::uint8_t {
-  accel_rate = 0,  ///< linear = v_dot (units/s^2): the paper's inputs, Eq. 1 with v as a state
-  speed_rate = 1,  ///< linear = speed set-point v (units/s), for drives that take a speed
+  accel_rate = 0,  ///< vdot = v_dot (units/s^2): the paper's inputs, Eq. 1 with v as a state
+  speed_rate = 1,  ///< vdot holds the speed set-point v (units/s), for drives that take a speed
 };
 inline constexpr std::uint8_t actuator_mode_count = 2;
 
 /// Vehicle -> simulator world: the commanded inputs of the unicycle, LSB 2^-16, range
 /// +-2048 (units/s^2 or units/s, rad/s).
-/// Layout, 8 bytes: linear 0..27, omega 28..55 (int28), seq 56..59, mode 60..61,
+/// Layout, 8 bytes: vdot 0..27, omega 28..55 (int28), seq 56..59, mode 60..61,
 /// reserved 62..63 (0). seq: low 4 bits of the tick whose sensor frames the command was
-/// computed from. Field order for clamped/at_limit: linear=bit0, omega=bit1.
+/// computed from. Field order for clamped/at_limit: vdot=bit0, omega=bit1.
 struct Actuator {
   std::uint8_t vehicle{0};
   std::uint8_t seq{0};
   ActuatorMode mode{ActuatorMode::accel_rate};
-  fx::Q<16> linear{};  ///< v_dot (accel_rate) or v (speed_rate)
+  fx::Accel vdot{};  ///< v_dot (accel_rate); in speed_rate mode the speed set-point v
   fx::Rate omega{};
   std::uint8_t at_limit{0};  ///< decode output only
 };

@@ -187,7 +187,7 @@ int main(int argc, char** argv) {
       m.vehicle = v;
       m.seq = static_cast<std::uint8_t>(g() % 16);
       m.mode = rep == 2 ? proto::ActuatorMode::speed_rate : proto::ActuatorMode::accel_rate;
-      m.linear = to_q<16>(a);
+      m.vdot = to_q<16>(a);
       m.omega = to_q<16>(om);
       w.frame(proto::encode(m), nn("ACTUATOR", n));
       w.raw("mode", static_cast<int>(m.mode));
