@@ -54,6 +54,13 @@ foreach(group ${FORMATION_GOLDEN_GROUPS})
   add_dependencies(golden_${group} golden_host)
 endforeach()
 
+# Bare instruction counts of the hot calls (docs/performance.md), on the recorded inputs.
+formation_add_target_test(NAME perf
+  SOURCES images/perf_main.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_control.cpp
+  LIBS formation_core RUNS 2)
+target_include_directories(perf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_dependencies(perf golden_host)
+
 # --- forbidden symbols: the core's objects reference no heap, no exception machinery,
 # no soft-float helper, no 64-bit division; on the M4F no FPU instruction either.
 formation_add_symbol_check(NAME core_symbols FILES $<TARGET_FILE:formation_core> NO_FPU)
