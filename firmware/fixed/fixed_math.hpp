@@ -214,8 +214,9 @@ template <int F>
 }
 
 /// atan2 of raw integers (any common scale), in (-kPi, kPi] (raw (-kPi.raw, kPi.raw]).
-/// atan2(0, 0) = 0. Exact on the axes and diagonals; elsewhere |error| <= 2.2e-8 rad
-/// (12 LSB), typically a few LSB; see docs/numerics.md.
+/// atan2(0, 0) = 0. Correctly rounded on the axes and diagonals; elsewhere
+/// |error| <= 21.1 * 2^-30 = 1.97e-8 rad (10.6 LSB of Angle), measured 5.9e-9 rad
+/// (3.1 LSB); see docs/numerics.md. atan2(-y, x) == -atan2(y, x) exactly (except at pi).
 /// Cost: clz, 30 CORDIC shift-add iterations, no multiply, no division.
 [[nodiscard]] Angle atan2_raw(std::int32_t y, std::int32_t x) noexcept;
 
@@ -225,8 +226,8 @@ template <int F>
   return atan2_raw(y.raw, x.raw);
 }
 
-/// cos and sin of any Angle ([-4, 4) rad), each component within 1.4e-8 (15 LSB of
-/// Unit) of exact, clamped to [-1, 1]. sincos(0) = (1, 0) exactly.
+/// cos and sin of any Angle ([-4, 4) rad), each component within 12.69 LSB of Unit
+/// (1.18e-8) of exact, measured 4.9 LSB; clamped to [-1, 1]. sincos(0) = (1, 0) exactly.
 /// Cost: quadrant reduction in 64-bit adds, 30 CORDIC shift-add iterations, no multiply.
 [[nodiscard]] CosSin sincos(Angle a) noexcept;
 

@@ -67,13 +67,17 @@ TEST_GROUP(FixedSqrt){};
 // isqrt is specified exact: the bound is 0 (floor), checked with 128-bit squares.
 TEST(FixedSqrt, IsqrtIsTheExactFloorEverywhere) {
   auto g = fxtest::rng_for("isqrt");
-  fxtest::MaxErr e{"isqrt: sqrt(x) - isqrt(x)", "units", 0, 0, 0, 0};
+  fxtest::MaxErr e{"isqrt - floor(sqrt(x))", "units", 0, 0, 0, 0};
+  auto is_floor = [](std::uint64_t x, std::uint64_t r) {
+    return static_cast<u128>(r) * r <= x && x < static_cast<u128>(r + 1) * (r + 1);
+  };
   auto check = [&](std::uint64_t x) {
     const std::uint64_t r = fx::isqrt(x);
-    const u128 r2 = static_cast<u128>(r) * r;
-    const u128 r12 = static_cast<u128>(r + 1) * (r + 1);
-    CHECK_TEXT(r2 <= x && x < r12, "isqrt is not the floor");
-    e.add(static_cast<double>(std::sqrt(static_cast<long double>(x)) - r), static_cast<long long>(x));
+    CHECK_TEXT(is_floor(x, r), "isqrt is not the floor");
+    // Independent reference: the long-double root, truncated, then fixed by at most one step.
+    std::uint64_t ref = static_cast<std::uint64_t>(std::sqrt(static_cast<long double>(x)));
+    if (!is_floor(x, ref)) ref = is_floor(x, ref - 1) ? ref - 1 : ref + 1;
+    e.add(std::fabs(static_cast<double>(r) - static_cast<double>(ref)), static_cast<long long>(x));
   };
   for (std::uint64_t x : sqrt_edge_inputs()) check(x);
   for (int i = 0; i < fxtest::kSamples; ++i) {
@@ -85,8 +89,8 @@ TEST(FixedSqrt, IsqrtIsTheExactFloorEverywhere) {
     check(n2 - 1);
     if (n < 0xFFFFFFFFull) check(n2 + 2 * n);
   }
-  e.print(1.0);
-  CHECK(e.max < 1.0);
+  e.print(0.0);
+  CHECK(e.max == 0.0);
 }
 
 // Q<F> sqrt: correctly rounded, i.e. |error| <= 0.5 LSB, for every format.
