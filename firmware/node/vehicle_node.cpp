@@ -354,7 +354,7 @@ void VehicleNode::send_status(std::uint32_t now) noexcept {
   report_.status_sent = send(proto::encode(status_message()));
   status_seq_ = static_cast<std::uint8_t>((status_seq_ + 1u) & (proto::seq_modulus - 1u));
   faults_accum_ = 0;
-  if (cfg_.check_reference) {
+  if (cfg_.check_reference && cfg_error_ == NodeConfigError::ok) {
     proto::RefCheck rc;
     rc.node = cfg_.id;
     rc.seq = ref_seq_;

@@ -1,0 +1,168 @@
+// NodeConfig validation (each rule), the compile-time check, and the node's behaviour
+// on an invalid configuration, a failing sensor and a flooded receive queue.
+#include <CppUTest/TestHarness.h>
+
+#include <memory>
+#include <stdexcept>
+
+#include "node_harness.hpp"
+
+namespace {
+
+// A literal configuration as a target image would write it: everything but the
+// controller part (checked at start, ControllerConfig::validate is not constexpr) is
+// verified by the compiler.
+constexpr fnode::NodeConfig kLiteral = [] {
+  fnode::NodeConfig c;
+  c.id = 2;
+  c.lead = 1;
+  c.controller.lead_source = fc::LeadSource::Vehicle;
+  return c;
+}();
+static_assert(kLiteral.validate() == fnode::NodeConfigError::ok, "a literal configuration is checked at build time");
+static_assert(fnode::validate_static([] {
+                fnode::NodeConfig c = kLiteral;
+                c.lead = 2;
+                return c;
+              }()) == fnode::NodeConfigError::bad_lead,
+              "following oneself is a build error");
+
+fnode::NodeConfig good() {
+  const scenario::Scenario s = nodetest::chain_scenario();
+  return vehicle::make_node_config(s, 3);
+}
+
+}  // namespace
+
+TEST_GROUP(NodeConfig){};
+
+TEST(NodeConfig, BuilderFollowsTheScenarioTopology) {
+  const scenario::Scenario s = nodetest::chain_scenario();
+  const fnode::NodeConfig v1 = vehicle::make_node_config(s, 1);
+  const fnode::NodeConfig v2 = vehicle::make_node_config(s, 2);
+  const fnode::NodeConfig v3 = vehicle::make_node_config(s, 3);
+  UNSIGNED_LONGS_EQUAL(fnode::no_vehicle, v1.lead);
+  CHECK(v1.controller.lead_source == fc::LeadSource::Reference);
+  UNSIGNED_LONGS_EQUAL(1, v2.lead);
+  UNSIGNED_LONGS_EQUAL(fnode::no_vehicle, v2.lead_lead);  // V1's lead is the reference
+  UNSIGNED_LONGS_EQUAL(2, v3.lead);
+  UNSIGNED_LONGS_EQUAL(1, v3.lead_lead);
+  // d = D - D_lead: V3's slot (-0.2, 0.2) behind V2's (-0.1, 0.1): d = (0.1, -0.1).
+  CHECK(v3.controller.lead_offset[0] == fx::host::to_q<16>(0.1));
+  CHECK(v3.controller.lead_offset[1] == fx::host::to_q<16>(-0.1));
+  CHECK(v3.controller.ref_offset[0] == fx::host::to_q<16>(0.2));
+  UNSIGNED_LONGS_EQUAL(v1.ref_check, v3.ref_check);  // one reference for everybody
+  CHECK(v1.validate() == fnode::NodeConfigError::ok);
+  CHECK_THROWS(std::invalid_argument, vehicle::make_node_config(s, 9));
+}
+
+TEST(NodeConfig, EveryRuleIsChecked) {
+  using E = fnode::NodeConfigError;
+  auto check = [](E want, auto mutate) {
+    fnode::NodeConfig c = good();
+    mutate(c);
+    CHECK_EQUAL(static_cast<int>(want), static_cast<int>(c.validate()));
+  };
+  check(E::ok, [](fnode::NodeConfig&) {});
+  check(E::bad_id, [](fnode::NodeConfig& c) { c.id = 0; });
+  check(E::bad_id, [](fnode::NodeConfig& c) { c.id = 64; });
+  check(E::bad_lead, [](fnode::NodeConfig& c) { c.lead = c.id; });
+  check(E::bad_lead, [](fnode::NodeConfig& c) { c.lead = 64; });
+  check(E::bad_lead_lead, [](fnode::NodeConfig& c) { c.lead_lead = c.lead; });
+  check(E::bad_lead_lead, [](fnode::NodeConfig& c) { c.lead_lead = c.id; });
+  check(E::lead_source, [](fnode::NodeConfig& c) { c.controller.lead_source = fc::LeadSource::Reference; });
+  check(E::lead_source, [](fnode::NodeConfig& c) {
+    c.lead = fnode::no_vehicle;
+    c.lead_lead = fnode::no_vehicle;
+  });
+  check(E::controller, [](fnode::NodeConfig& c) { c.controller.transform.a_max = fx::Accel::zero(); });
+  check(E::reference, [](fnode::NodeConfig& c) { c.reference.axis[0].v_frac = 5; });
+  check(E::rate_mismatch, [](fnode::NodeConfig& c) { c.reference.rate_hz = 50; });
+  check(E::bad_timeout, [](fnode::NodeConfig& c) { c.lead_timeout_ticks = 0; });
+  check(E::bad_timeout, [](fnode::NodeConfig& c) { c.sensor_timeout_ticks = 70000; });
+  check(E::bad_hold, [](fnode::NodeConfig& c) { c.hold_ticks = 70000; });
+  check(E::bad_blend, [](fnode::NodeConfig& c) { c.blend_ticks = 0; });
+  check(E::bad_frame_age, [](fnode::NodeConfig& c) { c.max_frame_age_ticks = 8; });
+  check(E::bad_status_period, [](fnode::NodeConfig& c) { c.status_period_ticks = 0; });
+  check(E::bad_rx_budget, [](fnode::NodeConfig& c) { c.rx_budget = 0; });
+  check(E::bad_rx_budget, [](fnode::NodeConfig& c) { c.rx_budget = fnode::max_rx_budget + 1; });
+}
+
+TEST(NodeConfig, InvalidConfigurationCommandsZeroAndReportsIt) {
+  fnode::NodeConfig c = good();
+  c.blend_ticks = 0;
+  hal::fake::FakeBus<2> bus;
+  sim::UnicycleState plant{0, 0, 0, 1.0};
+  nodetest::PlantSensor sensor;
+  sensor.plant = &plant;
+  nodetest::RecordingActuator act;
+  fnode::VehicleNode node(c, bus.port(0), sensor, act);
+  CHECK(node.config_error() == fnode::NodeConfigError::bad_blend);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    node.step(hal::Tick{k, 0, 0});
+    CHECK(node.mode() == proto::Mode::fault);
+    CHECK(act.last.v_dot == fx::Accel::zero());
+    CHECK(act.last.omega == fx::Rate::zero());
+    CHECK_FALSE(node.last().law_ran);
+    CHECK_FALSE(node.last().published);
+  }
+  bus.step();
+  hal::CanFrame f;
+  proto::Status st;
+  CHECK(bus.port(1).receive(f) == hal::CanStatus::ok);  // the only frame: no state, no REF_CHECK
+  CHECK(proto::decode(f, st) == proto::DecodeStatus::ok);
+  CHECK(bus.port(1).receive(f) == hal::CanStatus::empty);
+  CHECK(st.mode == proto::Mode::fault);
+  CHECK((st.faults & proto::fault::config_error) != 0);
+}
+
+TEST(NodeConfig, SensorTimeoutIsAFaultAndRecovers) {
+  const scenario::Scenario s = nodetest::chain_scenario();
+  auto f = std::make_unique<nodetest::Formation<3>>(s);
+  f->run_until(1.0);
+  CHECK(f->node(1).mode() == proto::Mode::normal);
+  f->sensor(1).available = false;
+  const std::uint32_t t0 = f->tick();
+  while (f->node(1).mode() != proto::Mode::fault && f->tick() < t0 + 50) f->step();
+  // The last new sample was at t0 - 1; older than sensor_timeout_ticks at t0 - 1 + 5 + 1.
+  UNSIGNED_LONGS_EQUAL(t0 + f->config(1).sensor_timeout_ticks, f->tick() - 1);
+  CHECK((f->node(1).last().faults & proto::fault::sensor_timeout) != 0);
+  CHECK(f->actuator(1).last.v_dot == fx::Accel::zero());
+  CHECK_FALSE(f->node(1).last().published);  // followers must not use a state we do not know
+  f->run_until(f->time() + 0.2);
+  CHECK(f->node(2).source() == fnode::LeadSource::lead_lead);  // V3 noticed V2's silence
+  f->sensor(1).available = true;
+  f->step();
+  CHECK(f->node(1).mode() == proto::Mode::normal);
+  CHECK(f->node(1).last().published);
+}
+
+TEST(NodeConfig, ReceiveWorkPerPeriodIsBounded) {
+  fnode::NodeConfig c = good();
+  c.rx_budget = 8;
+  hal::fake::FakeBus<2, 256> bus;
+  sim::UnicycleState plant{0, 0, 0, 1.0};
+  nodetest::PlantSensor sensor;
+  sensor.plant = &plant;
+  nodetest::RecordingActuator act;
+  fnode::VehicleNode node(c, bus.port(0), sensor, act);
+  proto::Sync sy;
+  for (int i = 0; i < 20; ++i) {
+    sy.tick = static_cast<std::uint32_t>(i);
+    CHECK(bus.inject(proto::encode(sy).frame) == hal::CanStatus::ok);
+  }
+  bus.step();
+  node.step(hal::Tick{0, 0, 0});
+  UNSIGNED_LONGS_EQUAL(8, node.last().frames_taken);
+  UNSIGNED_LONGS_EQUAL(12, bus.port(0).rx_pending());
+  node.step(hal::Tick{1, 0, 0});
+  node.step(hal::Tick{2, 0, 0});
+  UNSIGNED_LONGS_EQUAL(4, node.last().frames_taken);
+  UNSIGNED_LONGS_EQUAL(20, node.counters().ignored);
+}
+
+TEST(NodeConfig, NodeRamIsSmall) {
+  std::printf("\n  sizeof(VehicleNode) = %zu bytes (of which VehicleController %zu), sizeof(NodeConfig) = %zu\n",
+              sizeof(fnode::VehicleNode), sizeof(fc::VehicleController), sizeof(fnode::NodeConfig));
+  CHECK(sizeof(fnode::VehicleNode) <= 768);
+}
