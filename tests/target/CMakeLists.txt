@@ -61,6 +61,10 @@ formation_add_target_test(NAME perf
 target_include_directories(perf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(perf golden_host)
 
+# The control core as a node links it, with only the BSP around it (size report).
+formation_add_target_test(NAME footprint SOURCES images/footprint_main.cpp LIBS formation_core)
+target_include_directories(footprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # --- forbidden symbols: the core's objects reference no heap, no exception machinery,
 # no soft-float helper, no 64-bit division; on the M4F no FPU instruction either.
 formation_add_symbol_check(NAME core_symbols FILES $<TARGET_FILE:formation_core> NO_FPU)
