@@ -152,6 +152,7 @@ inline constexpr std::uint32_t sync_lost_ticks = 3;
 
 /// The tracker for the 4-bit counters of the periodic frames.
 using FrameSeqTracker = SeqTracker<4>;
+static_assert(sizeof(FrameSeqTracker) <= 48, "a tracker per stream must stay small");
 /// The tracker for the 32-bit SYNC tick.
 using SyncTracker = SeqTracker<32>;
 
