@@ -307,6 +307,9 @@ void VehicleNode::run_law(std::uint32_t now) noexcept {
   const fc::ControllerOutput out = ctrl_.step(in);
   report_.control = out;
   report_.law_ran = true;
+  // The state frame goes out before the actuator command (docs/protocol.md section 8):
+  // in lockstep the world's next SYNC then finds every follower's lead state on the bus.
+  publish_state(now, ref);
 
   hal::ActuatorCommand cmd;
   cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
@@ -318,7 +321,6 @@ void VehicleNode::run_law(std::uint32_t now) noexcept {
   if ((out.flags & (fc::kAccelLimited | fc::kOmegaLimited)) != 0 || report_.actuator == hal::ActuatorStatus::saturated) {
     report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::actuator_limited);
   }
-  publish_state(now, ref);
 }
 
 void VehicleNode::publish_state(std::uint32_t now, const fc::RefSample& ref) noexcept {

@@ -13,10 +13,11 @@
 //                cfg.blend_ticks, so the commands never jump on loss or recovery.
 //   4. law:      fc::VehicleController::step() with the lead's absolute state
 //                reconstructed from the shared reference: x_lead = x_r - D_lead + dx_lead
-//   5. actuate:  Actuator::command()
-//   6. publish:  own STATE_DEV frame (every period), STATUS (every status period, with
-//                mode, fault flags and the rejection counters), REF_CHECK with STATUS
-//                when cfg.check_reference.
+//   5. publish:  own STATE_DEV frame (every period, before the command: docs/protocol.md
+//                section 8)
+//   6. actuate:  Actuator::command(); then STATUS (every status period, with mode, fault
+//                flags and the rejection counters), REF_CHECK with STATUS when
+//                cfg.check_reference.
 //
 // Contract: no heap, no exceptions, no floating point, no division in step() (one
 // 32-bit division in the constructor). step() never blocks: the port, sensor and

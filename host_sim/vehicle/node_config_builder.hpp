@@ -11,18 +11,19 @@
 #include "design/design.hpp"
 #include "node/node_config.hpp"
 #include "protocol/reference.hpp"
+#include "protocol/seq_tracker.hpp"
 #include "scenario/scenario.hpp"
 
 namespace vehicle {
 
 /// Node timing in control periods, on top of what the scenario says (docs/node.md,
-/// "Timeouts"). The defaults suit 100 Hz: loss declared after 0.1 TU, held 0.2 TU,
-/// every switch ramped over 0.25 TU.
+/// "Timeouts"). The defaults suit 100 Hz: loss declared after 0.1 TU (docs/protocol.md's
+/// 100 ms), held 0.2 TU, every switch ramped over 0.25 TU.
 struct NodeTiming {
   std::uint32_t lead_timeout_ticks{10};
   std::uint32_t hold_ticks{20};
   std::uint32_t blend_ticks{25};
-  std::uint8_t max_frame_age_ticks{4};
+  std::uint8_t max_frame_age_ticks{proto::max_state_age};  ///< 2: lockstep age is 1
   bool check_frame_age{true};
   std::uint32_t sensor_timeout_ticks{5};
   std::uint32_t status_period_ticks{10};

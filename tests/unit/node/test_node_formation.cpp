@@ -60,7 +60,7 @@ TEST(NodeFormation, FollowersTrackThroughLossDelayAndDuplication) {
   hal::fake::FaultConfig faults;
   faults.drop_ppm = 200'000;       // 20 % of deliveries lost
   faults.delay_ppm = 100'000;      // 10 % delayed ...
-  faults.delay_steps = 2;          // ... by two more periods (age 3 <= max_frame_age 4)
+  faults.delay_steps = 2;          // ... by two more periods (age 3 > max_state_age 2: stale)
   faults.duplicate_ppm = 100'000;  // 10 % delivered twice
   f->bus().set_faults(faults);
   double e2 = 0, e3 = 0;
@@ -71,7 +71,8 @@ TEST(NodeFormation, FollowersTrackThroughLossDelayAndDuplication) {
               " (band %.2e); faults dropped %u delayed %u duplicated %u; V2 sequence rejects %u\n",
               e2, e3, band, st.dropped, st.delayed, st.duplicated, seq2);
   CHECK(st.dropped > 0 && st.delayed > 0 && st.duplicated > 0);
-  CHECK(seq2 > 0);  // duplicates (and delayed frames overtaken by newer ones) are refused
+  CHECK(seq2 > 0);  // duplicates are refused
+  CHECK(f->node(1).rejects().total(proto::Reject::stale) > 0);  // so are the delayed frames
   CHECK_TRUE(f->metrics().convergence_time().has_value());
   CHECK(e2 <= band);
   CHECK(e3 <= band);
