@@ -1,0 +1,132 @@
+// formation-batch: many runs of one or more scenarios through the firmware core in one
+// process (host_sim/batch/run.hpp): fnode::VehicleNode per vehicle on in-memory CAN
+// buses, sim::WorldCore as the world, a thread pool over the runs.
+//
+//   formation-batch SCENARIO.toml... [--runs N] [--seed S] [--threads T] [--out FILE]
+//                   [--max-duration TU] [--settle TU] [--trace-dir DIR --trace-runs 0,3]
+//                   [--bench]
+//
+// Output: one JSON line per run (run.hpp to_json) on --out (default stdout), in
+// scenario-major, run-minor order, identical for any --threads. A per-scenario summary
+// goes to stderr. --bench runs the jobs on one thread, writes no results and prints the
+// throughput in vehicle-steps per second. Exit status: 0 done, 2 bad input.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "batch/run.hpp"
+#include "batch/study.hpp"
+#include "scenario/scenario.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Batch runner: scenarios x seeds through the firmware core on an in-memory CAN bus"};
+  std::vector<std::string> files;
+  std::size_t runs = 1;
+  std::uint64_t seed0 = 1;
+  unsigned threads = 0;
+  std::string out_path;
+  std::string trace_dir;
+  std::vector<std::size_t> trace_runs;
+  bool bench = false;
+  bool quiet = false;
+  batch::RunOptions opt;
+  app.add_option("scenarios", files, "scenario files (TOML)")->required()->check(CLI::ExistingFile);
+  app.add_option("--runs", runs, "runs per scenario (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", seed0, "seed of run 0 (replaces estimator.init_seed and sensors.seed)");
+  app.add_option("--threads", threads, "worker threads (0: all cores)");
+  app.add_option("--out", out_path, "JSON-lines output file (default: stdout)");
+  app.add_option("--max-duration", opt.max_duration, "run length in TU (default: the scenario's sim.duration)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--settle", opt.settle, "stop a run once inside the convergence band for this many TU (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--osc-from", opt.osc_from, "oscillation counters start at this time (TU)")->check(CLI::NonNegativeNumber);
+  app.add_option("--trace-dir", trace_dir, "directory for traces of the runs in --trace-runs");
+  app.add_option("--trace-runs", trace_runs, "run numbers to trace (e.g. 0,3)")->delimiter(',');
+  app.add_option("--trace-every", opt.trace_every, "trace every n-th period")->check(CLI::PositiveNumber);
+  app.add_flag("--bench", bench, "measure vehicle-steps per second on one thread; no results written");
+  app.add_flag("--quiet", quiet, "no progress bar and no summary");
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<scenario::Scenario> scenarios;
+  try {
+    for (const auto& f : files) scenarios.push_back(scenario::load_file(f));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "formation-batch: %s\n", e.what());
+    return 2;
+  }
+
+  std::vector<batch::Job> jobs = batch::make_jobs(scenarios.size(), runs, seed0, opt);
+  if (!trace_dir.empty()) {
+    std::filesystem::create_directories(trace_dir);
+    const std::set<std::size_t> wanted(trace_runs.begin(), trace_runs.end());
+    for (auto& j : jobs) {
+      if (wanted.count(j.run) != 0) {
+        j.options.trace_path = trace_dir + "/" + scenarios[j.scenario].name + "-run" + std::to_string(j.run) + ".csv";
+      }
+    }
+  }
+
+  try {
+    if (bench) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto res = batch::run_jobs(scenarios, jobs, 1);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      long steps = 0;
+      for (const auto& r : res) steps += r.vehicle_steps;
+      std::printf("formation-batch bench: %zu runs, %ld vehicle-steps in %.3f s on 1 thread: %.3g vehicle-steps/s\n",
+                  res.size(), steps, s, static_cast<double>(steps) / s);
+      return 0;
+    }
+    batch::ProgressBar bar("formation-batch");
+    batch::ProgressFn progress;
+    if (!quiet) progress = [&bar](std::size_t d, std::size_t t) { bar.update(d, t); };
+    const auto res = batch::run_jobs(scenarios, jobs, threads, progress);
+    if (!quiet) bar.finish();
+
+    std::ofstream file;
+    std::ostream* out = &std::cout;
+    if (!out_path.empty()) {
+      file.open(out_path);
+      if (!file) {
+        std::fprintf(stderr, "formation-batch: cannot write %s\n", out_path.c_str());
+        return 2;
+      }
+      out = &file;
+    }
+    for (const auto& r : res) *out << batch::to_json(r) << '\n';
+    out->flush();
+
+    if (!quiet) {
+      for (std::size_t si = 0; si < scenarios.size(); ++si) {
+        std::size_t conv = 0, n = 0;
+        double sum = 0, min_sep = 1e300, vmax = 0, wmax = 0;
+        for (const auto& r : res) {
+          if (r.scenario != scenarios[si].name) continue;
+          ++n;
+          if (r.converged) {
+            ++conv;
+            sum += r.convergence_time;
+          }
+          min_sep = std::min(min_sep, r.min_separation);
+          vmax = std::max(vmax, r.max_abs_vdot);
+          wmax = std::max(wmax, r.max_abs_omega);
+        }
+        std::fprintf(stderr,
+                     "%s: %zu/%zu converged, mean convergence time %.3f TU, min separation %.4f DU, "
+                     "max |vdot| %.3f, max |omega| %.1f deg/TU\n",
+                     scenarios[si].name.c_str(), conv, n, conv ? sum / static_cast<double>(conv) : 0.0, min_sep, vmax,
+                     wmax * 180.0 / 3.14159265358979);
+      }
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "formation-batch: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,86 @@
+// One batch run: a scenario flown by the SAME firmware core as the multi-process demo,
+// in one thread. Each vehicle is an fnode::VehicleNode with its own formation-bus and
+// io-bus port on two in-memory hal::fake::FakeBus objects; the world is a
+// sim::WorldCore (world_core.hpp) that talks to the nodes only in CAN frames.
+//
+// Period k (docs/reproduction.md, "Batch runner"):
+//   world.begin_period() -> frames onto the buses -> bus step (SYNC(k), sensors(k) and
+//   nothing else are delivered) -> every node steps at tick k (order irrelevant: nodes
+//   see each other only through the bus) -> bus step (STATE_DEV(k), ACTUATOR(k),
+//   STATUS delivered) -> the world takes its ACTUATOR frames -> metrics, trace ->
+//   world.end_period() (plants integrate) -> FormationMetrics at t = (k + 1) dt.
+//
+// Seeds: run r of a study uses seed = seed0 + r; the seed replaces the scenario's
+// estimator.init_seed (initial estimator perturbation, scenario::estimator_perturbation)
+// and sensors.seed (sensor noise), so `formation-demo` on the scenario with those two
+// keys set to the seed flies the same run.
+//
+// Stopping rules (both documented in docs/reproduction.md):
+//   - duration: run to max_duration TU (0: the scenario's sim.duration);
+//   - settle > 0: stop early once the formation has been inside the convergence band
+//     without interruption for `settle` TU (convergence time = the entry into the band,
+//     sim::FormationMetrics). A run stopped this way reports the same convergence time
+//     as the full-length run unless it would leave the band again later;
+//   - diverged: a vehicle's state is not finite or more than 1000 DU from its slot.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scenario/scenario.hpp"
+
+namespace batch {
+
+struct RunOptions {
+  double max_duration{0};   ///< TU; 0: the scenario's sim.duration
+  double settle{0};         ///< TU; > 0: stop once inside the band this long
+  std::string trace_path;   ///< non-empty: write a CSV trace (columns: trace_header())
+  int trace_every{1};       ///< trace every n-th period
+  /// Oscillation counters ignore the first `osc_from` TU (the initial transient).
+  double osc_from{0.0};
+};
+
+struct RunResult {
+  std::string scenario;
+  std::size_t run{0};
+  std::uint64_t seed{0};
+  bool converged{false};
+  double convergence_time{0};     ///< valid when converged
+  double min_separation{0};       ///< DU, any two vehicles, whole run
+  double min_separation_time{0};
+  double max_abs_vdot{0};         ///< commanded (after the transform's limits), DU/TU^2
+  double max_abs_omega{0};        ///< rad/TU
+  double max_abs_u{0};            ///< flat-space command before limits (largest |u|, |w|)
+  long accel_limited_steps{0};    ///< vehicle-periods with |vdot| clamped to a_max
+  long omega_limited_steps{0};    ///< vehicle-periods with |omega| clamped
+  long state_clamped_steps{0};    ///< vehicle-periods whose STATE_DEV was clamped
+  /// Oscillation: sign changes (with hysteresis) of every trailing vehicle's spacing
+  /// error (band 1 % of |d_i|) and of every vehicle's omega (band 0.05 rad/TU), summed
+  /// over vehicles, after osc_from.
+  long spacing_sign_changes{0};
+  long omega_sign_changes{0};
+  /// Largest angle between the true velocity and the rate the law used, deg, after 1 TU.
+  double max_rate_angle_deg{0};
+  double final_worst_relative_error{0};
+  double end_time{0};
+  std::string stop;               ///< "duration" | "settled" | "diverged"
+  long vehicle_steps{0};
+  long late_commands{0};          ///< world periods without a fresh ACTUATOR (must be 0)
+};
+
+/// Fly one run (see the file comment). Throws std::invalid_argument / ScenarioError for
+/// a scenario the node configuration or the world rejects, std::runtime_error when the
+/// trace cannot be written.
+RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t seed, const RunOptions& opt);
+
+/// The scenario with the run's seed applied (estimator.init_seed, sensors.seed).
+scenario::Scenario with_seed(const scenario::Scenario& base, std::uint64_t seed);
+
+/// One JSON object on one line (no trailing newline); stable key order.
+std::string to_json(const RunResult& r);
+
+const char* trace_header();
+
+}  // namespace batch

@@ -1,0 +1,104 @@
+// WorldCore: see world_core.hpp.
+#include "batch/world_core.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "fixed/host_convert.hpp"
+#include "protocol/protocol.hpp"
+
+namespace sim {
+
+WorldCore::WorldCore(const scenario::Scenario& s)
+    : s_(s),
+      dt_(s.sim.period()),
+      substeps_(s.sim.world_substeps),
+      send_velocity_(s.estimator.type == scenario::EstimatorType::measured),
+      noisy_(s.sensors.position_std > 0 || s.sensors.speed_std > 0 || s.sensors.heading_std > 0) {
+  if (s.plant != scenario::Plant::unicycle) throw std::invalid_argument("WorldCore: only the unicycle plant");
+  if (substeps_ < 1) throw std::invalid_argument("WorldCore: world_substeps must be >= 1");
+  index_of_id_.fill(-1);
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const scenario::Vehicle& v = s.vehicles[i];
+    if (v.id < proto::min_vehicle || v.id > proto::max_vehicle) {
+      throw std::invalid_argument("WorldCore: vehicle id " + std::to_string(v.id) + " outside 1..63");
+    }
+    ids_.push_back(v.id);
+    index_of_id_[static_cast<std::size_t>(v.id)] = static_cast<std::int8_t>(i);
+    x_.push_back(UnicycleState{v.initial.x, v.initial.y, v.initial.psi, v.initial.v});
+    rng_.emplace_back(s.sensors.seed * 0x100000001B3ull + static_cast<std::uint64_t>(v.id));
+  }
+  u_.assign(x_.size(), UnicycleInput{});
+  fresh_.assign(x_.size(), 0);
+  stats_.assign(x_.size(), WorldVehicleStats{});
+  out_.reserve(1 + 2 * x_.size());
+}
+
+const std::vector<WorldFrame>& WorldCore::begin_period() {
+  out_.clear();
+  const auto seq = static_cast<std::uint8_t>(tick_ & (proto::seq_modulus - 1u));
+  out_.push_back(WorldFrame{proto::encode(proto::Sync{tick_}).frame, scenario::Bus::formation});
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    const UnicycleState& st = x_[i];
+    double px = st.x, py = st.y, speed = st.v, head = st.psi;
+    if (noisy_) {
+      scenario::NormalRng& r = rng_[i];
+      px += s_.sensors.position_std * r.normal();
+      py += s_.sensors.position_std * r.normal();
+      speed += s_.sensors.speed_std * r.normal();
+      head += s_.sensors.heading_std * r.normal();
+    }
+    const auto node = static_cast<std::uint8_t>(ids_[i]);
+    proto::SensorPos p;
+    p.vehicle = node;
+    p.seq = seq;
+    p.x = proto::wrap_position(fx::host::to_pos(px));
+    p.y = proto::wrap_position(fx::host::to_pos(py));
+    out_.push_back(WorldFrame{proto::encode(p).frame, scenario::Bus::io});
+    ++stats_[i].sensor_tx;
+    if (send_velocity_) {
+      proto::SensorVel v;
+      v.vehicle = node;
+      v.seq = seq;
+      v.vx = fx::host::to_q<16>(speed * std::cos(head));
+      v.vy = fx::host::to_q<16>(speed * std::sin(head));
+      v.valid = true;
+      out_.push_back(WorldFrame{proto::encode(v).frame, scenario::Bus::io});
+      ++stats_[i].sensor_tx;
+    }
+  }
+  return out_;
+}
+
+void WorldCore::on_io_frame(const hal::CanFrame& f) noexcept {
+  const proto::ParsedId p = proto::parse_id(f.id, f.extended);
+  if (!p.ok() || p.kind != proto::Kind::actuator || index_of_id_[p.node] < 0) {
+    ++ignored_;
+    return;
+  }
+  proto::Actuator m;
+  if (proto::decode(f, m) != proto::DecodeStatus::ok) {
+    ++ignored_;
+    return;
+  }
+  const auto i = static_cast<std::size_t>(index_of_id_[p.node]);
+  if (m.seq != (tick_ & (proto::seq_modulus - 1u))) {
+    ++stats_[i].stale_seq;
+    return;
+  }
+  u_[i] = UnicycleInput{fx::host::to_double(m.vdot), fx::host::to_double(m.omega)};
+  fresh_[i] = 1;
+  ++stats_[i].actuator_rx;
+}
+
+void WorldCore::end_period() noexcept {
+  for (std::size_t i = 0; i < x_.size(); ++i) {
+    if (fresh_[i] == 0) ++stats_[i].late;
+    fresh_[i] = 0;
+    x_[i] = unicycle_step(x_[i], u_[i], dt_, substeps_);
+  }
+  ++tick_;
+}
+
+}  // namespace sim
