@@ -51,7 +51,7 @@ enum class NodeConfigError : std::uint8_t {
   bad_hold,            ///< hold_ticks > max_ticks_limit
   bad_blend,           ///< blend_ticks not in 1..max_ticks_limit
   bad_frame_age,       ///< max_frame_age_ticks > max_frame_age_limit
-  bad_status_period,   ///< status_period_ticks not in 1..max_ticks_limit
+  bad_status_period,   ///< status_period_ticks or ref_check_period_ticks not in 1..max_ticks_limit
   bad_rx_budget,       ///< rx_budget not in 1..max_rx_budget
 };
 
@@ -107,7 +107,10 @@ struct NodeConfig {
                                           ///< is rejected as stale (counter = sender's tick)
   bool check_frame_age{true};             ///< false when the nodes do not share the tick
   std::uint32_t sensor_timeout_ticks{5};  ///< no new sensor sample this long: fault mode
-  std::uint32_t status_period_ticks{10};  ///< one STATUS frame every this many ticks
+  std::uint32_t status_period_ticks{20};  ///< one STATUS every this many ticks, in the ticks
+                                          ///< with tick mod period = id mod period (plus one
+                                          ///< at each mode change): docs/protocol.md section 9
+  std::uint32_t ref_check_period_ticks{100};  ///< one REF_CHECK (when check_reference), same phase rule
   std::uint16_t rx_budget{32};            ///< frames taken from the port per step()
 
   /// The start-up check (see the file comment). Returns the first failing rule.
@@ -138,7 +141,10 @@ struct NodeConfig {
   if (c.hold_ticks > max_ticks_limit) return NodeConfigError::bad_hold;
   if (c.blend_ticks < 1 || c.blend_ticks > max_ticks_limit) return NodeConfigError::bad_blend;
   if (c.max_frame_age_ticks > max_frame_age_limit) return NodeConfigError::bad_frame_age;
-  if (c.status_period_ticks < 1 || c.status_period_ticks > max_ticks_limit) return NodeConfigError::bad_status_period;
+  if (c.status_period_ticks < 1 || c.status_period_ticks > max_ticks_limit || c.ref_check_period_ticks < 1 ||
+      c.ref_check_period_ticks > max_ticks_limit) {
+    return NodeConfigError::bad_status_period;
+  }
   if (c.rx_budget < 1 || c.rx_budget > max_rx_budget) return NodeConfigError::bad_rx_budget;
   return NodeConfigError::ok;
 }

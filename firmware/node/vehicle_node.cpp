@@ -351,19 +351,31 @@ proto::Status VehicleNode::status_message() const noexcept {
   return m;
 }
 
-void VehicleNode::send_status(std::uint32_t now) noexcept {
-  (void)now;
+void VehicleNode::send_status() noexcept {
   report_.status_sent = send(proto::encode(status_message()));
   status_seq_ = static_cast<std::uint8_t>((status_seq_ + 1u) & (proto::seq_modulus - 1u));
   faults_accum_ = 0;
-  if (cfg_.check_reference && cfg_error_ == NodeConfigError::ok) {
-    proto::RefCheck rc;
-    rc.node = cfg_.id;
-    rc.seq = ref_seq_;
-    rc.check = cfg_.ref_check;
-    (void)send(proto::encode(rc));
-    ref_seq_ = static_cast<std::uint8_t>((ref_seq_ + 1u) & (proto::seq_modulus - 1u));
-  }
+}
+
+void VehicleNode::send_ref_check() noexcept {
+  proto::RefCheck rc;
+  rc.node = cfg_.id;
+  rc.seq = ref_seq_;
+  rc.check = cfg_.ref_check;
+  (void)send(proto::encode(rc));
+  ref_seq_ = static_cast<std::uint8_t>((ref_seq_ + 1u) & (proto::seq_modulus - 1u));
+}
+
+void VehicleNode::schedule(std::uint32_t now) noexcept {
+  // Countdowns to the ticks with tick mod period = id mod period (docs/protocol.md
+  // section 9): computed once, so the periods need no division afterwards.
+  const auto phase = [&](std::uint32_t period) {
+    if (period == 0) return std::uint32_t{0};
+    return (cfg_.id % period + period - now % period) % period;
+  };
+  const bool ok = cfg_error_ == NodeConfigError::ok;
+  status_due_ = ok ? phase(cfg_.status_period_ticks) : 0;
+  ref_due_ = ok ? phase(cfg_.ref_check_period_ticks) : 0;
 }
 
 // ---------------------------------------------------------------- the period
@@ -373,6 +385,7 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   if (!started_) {
     started_ = true;
     start_tick_ = now;
+    schedule(now);
   }
   ++counters_.steps;
   counters_.ticks_missed += t.missed;
@@ -437,16 +450,28 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   if (bus_.state() != hal::CanState::error_active) {
     report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::bus_error);
   }
-  if (report_.mode != last_mode_) {
+  const bool mode_changed = report_.mode != last_mode_;
+  if (mode_changed) {
     ++counters_.mode_changes;
     last_mode_ = report_.mode;
   }
-  if (status_due_ == 0) {
-    send_status(now);                         // 6 (status, at its lower rate)
-    status_due_ = cfg_error_ == NodeConfigError::ok ? cfg_.status_period_ticks - 1u : 9u;
+  // STATUS at its period and phase, plus one extra at a mode change (so a monitor sees a
+  // loss at once); fault bits are accumulated between two STATUS frames.
+  const bool status_now = status_due_ == 0;
+  if (status_now || mode_changed) {
+    send_status();                            // 6 (status, at its lower rate)
   } else {
-    --status_due_;
     faults_accum_ = static_cast<std::uint8_t>(faults_accum_ | report_.faults);
+  }
+  const std::uint32_t status_period = cfg_error_ == NodeConfigError::ok ? cfg_.status_period_ticks : 10u;
+  status_due_ = status_now ? status_period - 1u : status_due_ - 1u;
+  if (cfg_.check_reference && cfg_error_ == NodeConfigError::ok) {
+    if (ref_due_ == 0) {
+      send_ref_check();
+      ref_due_ = cfg_.ref_check_period_ticks - 1u;
+    } else {
+      --ref_due_;
+    }
   }
   return report_;
 }

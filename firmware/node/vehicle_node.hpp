@@ -20,7 +20,8 @@
 //                cfg.check_reference.
 //
 // Contract: no heap, no exceptions, no floating point, no division in step() (one
-// 32-bit division in the constructor). step() never blocks: the port, sensor and
+// 32-bit division in the constructor, three 32-bit remainders in the first step() for
+// the transmission phase). step() never blocks: the port, sensor and
 // actuator calls are non-blocking by their own contracts. Cost of step(): O(rx_budget)
 // frame decodes (a few dozen instructions each) + one controller step + 1..3 sends.
 // Not re-entrant; one node object per vehicle, used from one thread / priority level.
@@ -152,7 +153,9 @@ class VehicleNode {
   void run_law(std::uint32_t now) noexcept;
   void command_zero(std::uint32_t now) noexcept;
   void publish_state(std::uint32_t now, const fc::RefSample& ref) noexcept;
-  void send_status(std::uint32_t now) noexcept;
+  void send_status() noexcept;
+  void send_ref_check() noexcept;
+  void schedule(std::uint32_t now) noexcept;
   bool send(const proto::EncodeResult& r) noexcept;
   [[nodiscard]] bool fresh(const Stream& s, std::uint32_t now) const noexcept;
   [[nodiscard]] fc::RefSample reference_at(std::uint32_t now) const noexcept;
@@ -180,6 +183,7 @@ class VehicleNode {
   std::uint32_t last_sample_tick_{0};
   std::uint32_t lost_tick_{0};       // tick at which the lead (and lead's lead) went stale
   std::uint32_t status_due_{0};      // ticks until the next STATUS
+  std::uint32_t ref_due_{0};         // ticks until the next REF_CHECK
   LeadSource source_{LeadSource::reference};
   NodeConfigError cfg_error_{NodeConfigError::ok};
   std::uint8_t faults_accum_{0};     // fault bits since the last STATUS

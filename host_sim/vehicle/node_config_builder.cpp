@@ -1,6 +1,7 @@
 // Scenario -> fnode::NodeConfig: see node_config_builder.hpp.
 #include "vehicle/node_config_builder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -120,7 +121,12 @@ fnode::NodeConfig make_node_config(const scenario::Scenario& s, int id, const No
   n.max_frame_age_ticks = timing.max_frame_age_ticks;
   n.check_frame_age = timing.check_frame_age;
   n.sensor_timeout_ticks = timing.sensor_timeout_ticks;
-  n.status_period_ticks = timing.status_period_ticks;
+  const auto period_of = [&](double hz) {
+    const long t = std::lround(s.sim.control_rate_hz / hz);
+    return static_cast<std::uint32_t>(std::clamp<long>(t, 1, fnode::max_ticks_limit));
+  };
+  n.status_period_ticks = period_of(timing.status_hz);
+  n.ref_check_period_ticks = period_of(timing.ref_check_hz);
   n.rx_budget = timing.rx_budget;
   const fnode::NodeConfigError e = n.validate();
   if (e != fnode::NodeConfigError::ok) {

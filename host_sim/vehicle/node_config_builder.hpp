@@ -26,7 +26,8 @@ struct NodeTiming {
   std::uint8_t max_frame_age_ticks{proto::max_state_age};  ///< 2: lockstep age is 1
   bool check_frame_age{true};
   std::uint32_t sensor_timeout_ticks{5};
-  std::uint32_t status_period_ticks{10};
+  double status_hz{5};     ///< STATUS rate (docs/protocol.md section 9), per time unit
+  double ref_check_hz{1};  ///< REF_CHECK rate
   std::uint16_t rx_budget{32};
   bool substitute_lead_lead{true};  ///< configure the lead's lead as a substitute
   bool check_reference{true};

@@ -2,6 +2,7 @@
 // on an invalid configuration, a failing sensor and a flooded receive queue.
 #include <CppUTest/TestHarness.h>
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -165,4 +166,66 @@ TEST(NodeConfig, NodeRamIsSmall) {
   std::printf("\n  sizeof(VehicleNode) = %zu bytes (of which VehicleController %zu), sizeof(NodeConfig) = %zu\n",
               sizeof(fnode::VehicleNode), sizeof(fc::VehicleController), sizeof(fnode::NodeConfig));
   CHECK(sizeof(fnode::VehicleNode) <= 768);
+}
+
+TEST(NodeConfig, StatusAndRefCheckFollowTheTransmissionSchedule) {
+  // docs/protocol.md section 9: vehicle v sends STATUS in the ticks with tick mod period
+  // = v mod period, plus one at each mode change, and REF_CHECK likewise at its period.
+  fnode::NodeConfig c = good();  // vehicle 3, 100 Hz: STATUS every 20, REF_CHECK every 100
+  UNSIGNED_LONGS_EQUAL(20, c.status_period_ticks);
+  UNSIGNED_LONGS_EQUAL(100, c.ref_check_period_ticks);
+  hal::fake::FakeBus<2> bus;
+  sim::UnicycleState plant{0, 0, 0, 1.0};
+  nodetest::PlantSensor sensor;
+  sensor.plant = &plant;
+  nodetest::RecordingActuator act;
+  fnode::VehicleNode node(c, bus.port(0), sensor, act);
+  std::vector<std::uint32_t> status_ticks, ref_ticks, mode_change_ticks;
+  proto::Mode last = proto::Mode::init;
+  for (std::uint32_t k = 7; k < 250; ++k) {  // starts at an arbitrary tick
+    node.step(hal::Tick{k, 0, 0});
+    if (node.last().status_sent) status_ticks.push_back(k);
+    if (node.mode() != last) mode_change_ticks.push_back(k);
+    last = node.mode();
+    bus.step();
+    hal::CanFrame f;
+    while (bus.port(1).receive(f) == hal::CanStatus::ok) {
+      if (proto::parse_id(f.id).kind == proto::Kind::ref_check) ref_ticks.push_back(k);
+    }
+  }
+  for (std::uint32_t k : status_ticks) {
+    const bool on_phase = k % 20 == 3;
+    const bool on_change = std::find(mode_change_ticks.begin(), mode_change_ticks.end(), k) != mode_change_ticks.end();
+    CHECK(on_phase || on_change);
+  }
+  std::size_t on_phase = 0;
+  for (std::uint32_t k : status_ticks) on_phase += k % 20 == 3 ? 1u : 0u;
+  UNSIGNED_LONGS_EQUAL(12, on_phase);  // 23, 43, ..., 243
+  CHECK(!mode_change_ticks.empty());   // init -> lead_lost -> reference_only (V2 is silent)
+  UNSIGNED_LONGS_EQUAL(2, ref_ticks.size());
+  UNSIGNED_LONGS_EQUAL(103, ref_ticks[0]);
+  UNSIGNED_LONGS_EQUAL(203, ref_ticks[1]);
+}
+
+TEST(NodeConfig, ReferenceMismatchIsFlagged) {
+  fnode::NodeConfig c = good();
+  hal::fake::FakeBus<2> bus;
+  sim::UnicycleState plant{0, 0, 0, 1.0};
+  nodetest::PlantSensor sensor;
+  sensor.plant = &plant;
+  nodetest::RecordingActuator act;
+  fnode::VehicleNode node(c, bus.port(0), sensor, act);
+  proto::RefCheck rc;
+  rc.node = 0;
+  rc.check = c.ref_check ^ 1u;  // another reference
+  CHECK(bus.inject(proto::encode(rc).frame) == hal::CanStatus::ok);
+  bus.step();
+  node.step(hal::Tick{0, 0, 0});
+  CHECK((node.last().faults & proto::fault::ref_mismatch) != 0);
+  rc.check = c.ref_check;
+  rc.seq = 1;
+  CHECK(bus.inject(proto::encode(rc).frame) == hal::CanStatus::ok);
+  bus.step();
+  node.step(hal::Tick{1, 0, 0});
+  CHECK((node.last().faults & proto::fault::ref_mismatch) == 0);
 }
