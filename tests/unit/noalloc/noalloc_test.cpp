@@ -27,6 +27,9 @@
 #define NOALLOC_HAS_CONTROL 1
 #endif
 #include "noalloc_probe.hpp"
+#if defined(NOALLOC_WITH_NODE)
+#include "node/node_harness.hpp"
+#endif
 
 // ------------------------------------------------------------------ the trap
 
@@ -173,6 +176,47 @@ void seq_ops_allocate_nothing(const golden::Group& g) {
   }
 }
 
+#if defined(NOALLOC_WITH_NODE)
+/// The whole vehicle application: three VehicleNodes (V1 -> V2 -> V3, the node tests'
+/// chain scenario) on the fake CAN bus, 300 control periods. Building the scenario and
+/// the nodes' configuration (host code: TOML, strings) is outside the region; each
+/// period's node steps and the bus delivery are inside it, the plant integration
+/// (host double-precision model) between regions.
+void node_periods_allocate_nothing() {
+  const scenario::Scenario s = nodetest::chain_scenario();
+  nodetest::Formation<3> f(s);
+  const double dt = s.sim.period();
+  std::size_t events = 0;
+  const char* first = nullptr;
+  std::uint32_t sent = 0;
+  std::uint32_t ran = 0;
+  for (std::uint32_t k = 0; k < 300; ++k) {
+    {
+      const Region r;
+      for (std::size_t i = 0; i < 3; ++i) {
+        f.sensor(i).tick = k;
+        const auto& rep = f.node(i).step(hal::Tick{k, 0, 0});
+        sent += rep.published ? 1U : 0U;
+        ran += rep.law_ran ? 1U : 0U;
+      }
+      f.bus().step();
+      if (g_events != 0 && events == 0) first = g_first;
+      events += g_events;
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+      const sim::UnicycleInput u{fx::host::to_double(f.actuator(i).last.v_dot), fx::host::to_double(f.actuator(i).last.omega)};
+      f.plant(i) = sim::unicycle_step(f.plant(i), u, dt, s.sim.world_substeps);
+    }
+  }
+  char detail[128] = "";
+  if (events != 0) std::snprintf(detail, sizeof detail, "%zu allocation calls, first %s", events, first);
+  verdict("node/3 VehicleNodes on the fake bus, 300 periods, allocate nothing", events == 0, detail);
+  char work[96];
+  std::snprintf(work, sizeof work, "law ran in %u node periods, %u STATE_DEV frames sent", ran, sent);
+  verdict("node/the periods did work (law ran, states published)", ran > 600 && sent > 600, work);
+}
+#endif
+
 /// Negative tests: an archive that allocates, linked like the core, must be caught.
 void trap_catches(const char* name, void (*alloc)(), const char* expect_first) {
   std::size_t events = 0;
@@ -199,6 +243,9 @@ int main() {
   seq_ops_allocate_nothing(golden::kControlGroup);
 #else
   static_cast<void>(&seq_ops_allocate_nothing);
+#endif
+#if defined(NOALLOC_WITH_NODE)
+  node_periods_allocate_nothing();
 #endif
   trap_catches("trap catches malloc from an archive", &noalloc_probe::call_malloc, "malloc");
   trap_catches("trap catches calloc from an archive", &noalloc_probe::call_calloc, "calloc");
