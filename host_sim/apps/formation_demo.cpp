@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
     args.insert(args.end(), {"--", self_exe(), fs::absolute(file).string(), "--out", fs::absolute(out).string(), "--in-uml",
                              "--timeout", std::to_string(timeout)});
     if (realtime) args.push_back("--realtime");
-    if (no_plots) args.push_back("--no-plots");
+    args.push_back("--no-plots");  // matplotlib under UML's hostfs is slow: plot out here
     args.insert(args.end(), {"--world-cmd", world_cmd, "--vehicle-cmd", vehicle_cmd});
     std::cout << "formation-demo: no CAN on this kernel: running inside User-Mode Linux (host_sim/tools/uml-run)\n"
               << std::flush;
@@ -213,6 +213,9 @@ int main(int argc, char** argv) {
     if (rc == 125) {
       std::cerr << "formation-demo: User-Mode Linux could not be started (uml-run status 125)\n";
       return kSetupFailed;
+    }
+    if ((rc == kConverged || rc == kNotConverged) && s.outputs.plots && !no_plots && fs::exists(out + "/trace.csv")) {
+      if (sim::run_plot_tool(out, s.name) != 0) std::cerr << "formation-demo: plot_run.py failed (plots missing)\n";
     }
     return rc;  // the inner launcher's status (124 also means timeout there)
   }

@@ -24,3 +24,10 @@ endfunction()
 formation_add_uml_test(NAME test_socketcan_vcan VCAN 2
   SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp test_socketcan.cpp
   LIBS formation_hal_linux)
+
+# The SIL demo end to end with stand-in vehicles (formation-fake-vehicle); formation-demo
+# itself goes through uml-run when the kernel has no CAN.
+add_test(NAME demo_fake_vehicles
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_fake_vehicles.sh $<TARGET_FILE:formation-demo>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_fake_vehicles)
+set_tests_properties(demo_fake_vehicles PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600)

@@ -1,0 +1,373 @@
+// formation-world: the simulator's world process (docs/simulator.md).
+//
+//   formation-world SCENARIO --out DIR [--realtime] [--progress-fd N]
+//
+// Owns the plants (RK4 unicycles), the sensors (optional noise), the actuators and the
+// clock, and is the formation's SYNC master (node 0). One control period k:
+//   1. send SYNC(k), then SENSOR_POS / SENSOR_VEL (seq = k mod 16) for every live vehicle;
+//   2. lockstep: wait until every live vehicle's ACTUATOR with seq = k mod 16 arrived
+//      (SYNC(k) and the sensor frames are re-sent every 100 ms while waiting; a vehicle
+//      silent for sim.vehicle_timeout_ms is declared dead);
+//      realtime: collect frames until the period's wall-clock deadline and use each
+//      vehicle's latest command;
+//   3. log the trace row, integrate every plant over the period with the command held.
+// Every frame seen or sent is written to bus.log (candump -l format, timestamps in
+// simulated time). At the end: trace.csv, summary.json; exit 0 if the formation
+// converged (the paper's definition), 1 if not, 3 bad scenario, 4 no CAN.
+#include <poll.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "fixed/host_convert.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "protocol/protocol.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/outputs.hpp"
+#include "world/unicycle.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Bus {
+  std::string name;
+  hal::SocketCanPort port;
+};
+
+struct Veh {
+  int id{0};
+  sim::UnicycleState x;
+  sim::UnicycleInput cmd;      // applied this period
+  bool have_cmd{false};        // an ACTUATOR for the current tick arrived
+  bool alive{true};
+  bool killed{false};          // by a scheduled kill fault (expected)
+  std::int64_t kill_tick{-1};
+  scenario::NormalRng noise{1};
+  scenario::NormalRng drop_rng{1};
+  Clock::time_point last_heard;
+};
+
+class BusLog {
+ public:
+  bool open(const std::string& path) {
+    f_ = std::fopen(path.c_str(), "w");
+    return f_ != nullptr;
+  }
+  ~BusLog() {
+    if (f_) std::fclose(f_);
+  }
+  void write(double t, const std::string& ifname, const hal::CanFrame& fr) {
+    if (!f_) return;
+    std::fprintf(f_, "(%017.6f) %s %03X#", t, ifname.c_str(), static_cast<unsigned>(fr.id));
+    for (unsigned i = 0; i < fr.len; ++i) std::fprintf(f_, "%02X", fr.data[i]);
+    std::fputc('\n', f_);
+  }
+
+ private:
+  std::FILE* f_{nullptr};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Formation world process: plants, sensors, actuators, SYNC master (lockstep or realtime)"};
+  std::string file, out;
+  bool realtime = false;
+  int progress_fd = -1;
+  app.add_option("scenario", file, "scenario TOML file")->required();
+  app.add_option("--out", out, "output directory")->required();
+  app.add_flag("--realtime", realtime, "pace to the wall clock (overrides sim.mode)");
+  app.add_option("--progress-fd", progress_fd, "write progress lines (t=..., result ...) to this descriptor");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 3;
+  }
+  scenario::Scenario s;
+  try {
+    s = scenario::load_file(file);
+  } catch (const scenario::ScenarioError& e) {
+    std::cerr << e.what() << '\n';
+    return 3;
+  }
+  if (realtime) s.sim.mode = scenario::Mode::realtime;
+  const bool rt = s.sim.mode == scenario::Mode::realtime;
+  std::FILE* prog = progress_fd >= 0 ? fdopen(progress_fd, "w") : nullptr;
+  auto report = [&](const std::string& line) {
+    if (prog) {
+      std::fprintf(prog, "%s\n", line.c_str());
+      std::fflush(prog);
+    }
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  std::filesystem::create_directories(out);
+
+  // ---- buses
+  std::vector<Bus> buses(s.bus.io == s.bus.formation ? 1 : 2);
+  buses[0].name = s.bus.formation;
+  if (buses.size() > 1) buses[1].name = s.bus.io;
+  for (auto& b : buses) {
+    const hal::CanStatus st = b.port.open(b.name.c_str());
+    if (st != hal::CanStatus::ok) {
+      std::cerr << "formation-world: cannot open " << b.name << ": " << hal::to_string(st) << '\n';
+      return 4;
+    }
+  }
+  Bus& fbus = buses[0];
+  Bus& iobus = buses.back();
+  BusLog blog;
+  if (s.outputs.bus_log && !blog.open(out + "/bus.log")) {
+    std::cerr << "formation-world: cannot write " << out << "/bus.log\n";
+    return 4;
+  }
+
+  // ---- world state
+  const double dt = s.sim.period();
+  const std::int64_t ticks = s.sim.ticks();
+  std::vector<Veh> v(s.vehicles.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const auto& sv = s.vehicles[i];
+    v[i].id = sv.id;
+    v[i].x = {sv.initial.x, sv.initial.y, sv.initial.psi, sv.initial.v};
+    v[i].noise = scenario::NormalRng(s.sensors.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sv.id));
+    v[i].drop_rng = scenario::NormalRng(0xD509ull * static_cast<std::uint64_t>(sv.id) + 17);
+    if (auto kt = s.kill_time(sv.id)) v[i].kill_tick = static_cast<std::int64_t>(std::llround(*kt / dt));
+  }
+  sim::RunSummary summary(s);
+  summary.set_source(rt ? "world (realtime)" : "world (lockstep)");
+  std::optional<sim::TraceWriter> trace;
+  if (s.outputs.trace) trace.emplace(out + "/trace.csv", s);
+
+  const bool send_vel = s.estimator.type == scenario::EstimatorType::measured;
+  auto io_drop = [&](std::size_t i, double t) {
+    for (const auto& f : s.faults) {
+      if (f.type != scenario::FaultType::drop || f.bus != scenario::Bus::io) continue;
+      if (f.vehicle && *f.vehicle != v[i].id) continue;
+      if (t < f.from || t >= f.to) continue;
+      if (v[i].drop_rng.uniform() < f.probability) return true;
+    }
+    return false;
+  };
+
+  double t_now = 0;
+  auto send = [&](Bus& b, const hal::CanFrame& fr) {
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const hal::CanStatus st = b.port.send(fr);
+      if (st == hal::CanStatus::ok) {
+        blog.write(t_now, b.name, fr);
+        return true;
+      }
+      if (st != hal::CanStatus::tx_full) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    return false;
+  };
+
+  std::vector<sim::UnicycleState> sensed(v.size());
+  auto send_tick = [&](std::int64_t k, bool resend) {
+    const auto tick = static_cast<std::uint32_t>(k);
+    const auto seq = static_cast<std::uint8_t>(tick % proto::seq_modulus);
+    send(fbus, proto::encode(proto::Sync{tick}).frame);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].alive) continue;
+      if (!resend) {
+        // Sample the sensors once per tick (a re-send repeats the same sample).
+        sim::UnicycleState m = v[i].x;
+        m.x += s.sensors.position_std * v[i].noise.normal();
+        m.y += s.sensors.position_std * v[i].noise.normal();
+        m.v += s.sensors.speed_std * v[i].noise.normal();
+        m.psi += s.sensors.heading_std * v[i].noise.normal();
+        sensed[i] = m;
+        if (io_drop(i, t_now)) {
+          sensed[i].v = std::nan("");  // marks "dropped this tick"
+          continue;
+        }
+      } else if (std::isnan(sensed[i].v)) {
+        continue;
+      }
+      const auto vid = static_cast<std::uint8_t>(v[i].id);
+      proto::SensorPos p;
+      p.vehicle = vid;
+      p.seq = seq;
+      p.x = proto::wrap_position(fx::host::to_pos(sensed[i].x));
+      p.y = proto::wrap_position(fx::host::to_pos(sensed[i].y));
+      if (send(iobus, proto::encode(p).frame)) summary.frames(i).sensor_tx++;
+      proto::SensorVel sv;
+      sv.vehicle = vid;
+      sv.seq = seq;
+      sv.vx = fx::host::to_q<16>(sensed[i].v * std::cos(sensed[i].psi));
+      sv.vy = fx::host::to_q<16>(sensed[i].v * std::sin(sensed[i].psi));
+      sv.valid = send_vel;
+      if (send(iobus, proto::encode(sv).frame)) summary.frames(i).sensor_tx++;
+    }
+  };
+
+  // Receive everything queued on every bus; account actuator frames for tick k.
+  auto pump = [&](std::int64_t k) {
+    const auto want = static_cast<std::uint8_t>(static_cast<std::uint32_t>(k) % proto::seq_modulus);
+    for (auto& b : buses) {
+      hal::CanFrame fr;
+      for (;;) {
+        const hal::CanStatus st = b.port.receive(fr);
+        if (st == hal::CanStatus::overrun) continue;
+        if (st != hal::CanStatus::ok) break;
+        blog.write(t_now, b.name, fr);
+        const proto::ParsedId pid = proto::parse_id(fr.id, fr.extended);
+        if (!pid.ok()) continue;
+        auto idx = s.index_of(pid.node);
+        if (!idx) continue;
+        Veh& w = v[*idx];
+        w.last_heard = Clock::now();
+        if (pid.kind == proto::Kind::actuator) {
+          proto::Actuator a;
+          if (proto::decode(fr, a) != proto::DecodeStatus::ok) {
+            summary.frames(*idx).rejected++;
+            continue;
+          }
+          if (a.seq != want && !rt) {
+            summary.frames(*idx).late++;  // an old period's command (or a duplicate)
+            continue;
+          }
+          double lin = fx::host::to_double(a.vdot);
+          if (a.mode == proto::ActuatorMode::speed_rate) lin = (lin - w.x.v) / dt;  // speed set-point
+          w.cmd = {lin, fx::host::to_double(a.omega)};
+          w.have_cmd = true;
+          summary.frames(*idx).actuator_rx++;
+        } else if (pid.kind == proto::Kind::state_dev || pid.kind == proto::Kind::state_abs_pos ||
+                   pid.kind == proto::Kind::state_abs_vel || pid.kind == proto::Kind::status ||
+                   pid.kind == proto::Kind::ref_check) {
+          if (proto::check_frame(fr, pid.kind) != proto::DecodeStatus::ok) {
+            summary.frames(*idx).rejected++;
+          } else {
+            summary.frames(*idx).formation_tx++;
+          }
+        }
+      }
+    }
+  };
+
+  auto wait_readable = [&](int ms) {
+    std::vector<pollfd> fds;
+    for (auto& b : buses) fds.push_back({b.port.fd(), POLLIN, 0});
+    poll(fds.data(), fds.size(), ms);
+  };
+
+  report(std::string("formation-world: ") + s.name + ", " + std::to_string(v.size()) + " vehicles, " +
+         std::to_string(ticks) + " periods, " + (rt ? "realtime" : "lockstep") + " on " + s.bus.formation +
+         (buses.size() > 1 ? " + " + s.bus.io : std::string()));
+
+  const auto wall0 = Clock::now();
+  const int timeout_ms = s.sim.vehicle_timeout_ms;
+  std::vector<sim::TraceRow> rows(v.size());
+  std::vector<sim::UnicycleState> states(v.size());
+  std::vector<sim::UnicycleInput> cmds(v.size());
+  std::vector<bool> alive(v.size());
+  std::string end_reason = "duration";
+
+  for (std::int64_t k = 0; k <= ticks; ++k) {
+    t_now = static_cast<double>(k) * dt;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].alive && v[i].kill_tick >= 0 && k >= v[i].kill_tick) {
+        v[i].alive = false;
+        v[i].killed = true;
+        summary.set_died(i, t_now, "killed by the scenario's fault");
+        report("dead: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (kill fault)");
+      }
+      if (!rt) v[i].have_cmd = false;
+      if (!v[i].alive) v[i].cmd = {0, 0};  // a dead vehicle coasts
+    }
+    if (rt) {
+      const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
+                                        std::chrono::duration<double>(t_now * s.sim.tu_seconds));
+      while (Clock::now() < deadline) {
+        pump(k);
+        const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+        wait_readable(static_cast<int>(std::max<long>(0, left)));
+      }
+      pump(k);
+      send_tick(k, false);
+    } else {
+      send_tick(k, false);
+      const auto t_start = Clock::now();
+      auto last_send = t_start;
+      // Tick 0 also covers process start-up: allow 10x the timeout for it.
+      const int limit_ms = k == 0 ? 10 * timeout_ms : timeout_ms;
+      for (;;) {
+        pump(k);
+        bool all = true;
+        for (const auto& w : v) all = all && (!w.alive || w.have_cmd);
+        if (all) break;
+        const auto now = Clock::now();
+        const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(now - t_start).count();
+        if (waited >= limit_ms) {
+          for (std::size_t i = 0; i < v.size(); ++i) {
+            if (v[i].alive && !v[i].have_cmd) {
+              v[i].alive = false;
+              v[i].cmd = {0, 0};
+              summary.frames(i).late++;
+              summary.set_died(i, t_now, "no actuator frame for " + std::to_string(limit_ms) + " ms");
+              report("dead: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (silent for " +
+                     std::to_string(limit_ms) + " ms)");
+            }
+          }
+          break;
+        }
+        if (now - last_send > std::chrono::milliseconds(100)) {
+          send_tick(k, true);
+          last_send = now;
+        }
+        wait_readable(10);
+      }
+    }
+    // The command that holds over [t_k, t_k+1): lockstep: this tick's; realtime: latest.
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      states[i] = v[i].x;
+      cmds[i] = v[i].cmd;
+      alive[i] = v[i].alive;
+      const bool sat = std::fabs(v[i].cmd.vdot) > s.limits.a_max + 1e-9 || std::fabs(v[i].cmd.omega) > s.limits.omega_max + 1e-9;
+      rows[i] = {t_now, v[i].id, v[i].x, v[i].cmd, 0, 0, v[i].alive, sat, v[i].have_cmd};
+    }
+    summary.observe(t_now, states, cmds, alive);
+    if (trace && k % s.outputs.trace_every == 0) trace->write_period(rows);
+    if (k == ticks) break;
+    for (auto& w : v) w.x = sim::unicycle_step(w.x, w.cmd, dt, s.sim.world_substeps);
+    if (k % 10 == 0) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "t=%.3f", t_now);
+      if (prog) {
+        std::fprintf(prog, "%s\n", buf);
+        std::fflush(prog);
+      }
+    }
+  }
+  t_now = static_cast<double>(ticks) * dt;
+  summary.set_end(t_now, end_reason);
+  if (trace) trace->flush();
+  if (s.outputs.summary) summary.write(out + "/summary.json");
+  {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "t=%.3f", t_now);
+    if (prog) std::fprintf(prog, "%s\n", buf);
+  }
+  const auto ct = summary.convergence_time();
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "result: %s, min separation %.4f DU, max |vdot| %.3f DU/TU^2, max |omega| %.1f deg/TU, wall %.1f s",
+                ct ? ("converged at t = " + std::to_string(*ct).substr(0, 5) + " TU").c_str() : "NOT converged",
+                summary.min_separation(), summary.max_abs_vdot(), summary.max_abs_omega() * 57.29577951308232,
+                std::chrono::duration<double>(Clock::now() - wall0).count());
+  report(line);
+  if (prog) std::fclose(prog);
+  return ct ? 0 : 1;
+}
