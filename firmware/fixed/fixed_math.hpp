@@ -35,14 +35,15 @@ inline constexpr Angle kHalfPi = Angle::from_raw(843314857);
 // ---------------------------------------------------------------- integer kernels
 
 /// floor(sqrt(x)), exact for every x (0 -> 0, 2^64-1 -> 2^32-1).
-/// Cost: clz, table lookup, 3 rsqrt Newton iterations (9 mul) + 4 mul, no loop
-/// beyond a correction of at most 2 steps.
+/// Cost: clz, table lookup, 3 rsqrt Newton iterations (9 mul) + 4 mul, then a
+/// correction of at most one step each way. Measured (instructions, max over golden
+/// vectors, docs/numerics.md): Cortex-M0+ 961, Cortex-M4F 203.
 [[nodiscard]] std::uint32_t isqrt(std::uint64_t x) noexcept;
 
 /// round(sqrt(x * 2^shift)) (round half up), saturated to INT32_MAX. Exact (correctly
 /// rounded) for every x when shift is even or x < 2^63; for an odd negative shift and
 /// x >= 2^63 the last bit of x is dropped first (relative error < 2^-63).
-/// Cost: isqrt plus a compare.
+/// Cost: isqrt plus a compare (M0+ <= 1034, M4F <= 249 instructions).
 [[nodiscard]] std::int32_t sqrt_scaled(std::uint64_t x, int shift) noexcept;
 
 /// Result of an exact unsigned 64/32 division.
@@ -55,7 +56,7 @@ struct UDiv {
 /// Exact floor(n / d) and remainder, without a divide instruction. Fails (ok = false,
 /// quot = 0xFFFFFFFF, rem = 0) when d == 0 or n >= d * 2^32.
 /// Cost: clz, 3 reciprocal Newton iterations (6 mul) + 4 mul, at most 3 + 3 correction
-/// steps.
+/// steps (M0+ <= 728, M4F <= 133 instructions).
 [[nodiscard]] UDiv udiv64_32(std::uint64_t n, std::uint32_t d) noexcept;
 
 /// round(+-n / d) (round half up in the signed sense; negative selects -n/d),
@@ -107,7 +108,8 @@ inline constexpr std::int32_t kMantExpInfinity = 4096;
 /// 1/sqrt(x / 2^frac_bits) for the unsigned value x with frac_bits fraction bits.
 /// Relative error <= 1.7502 * 2^-30 (1.63e-9) for every x > 0; x == 0 gives +infinity
 /// ({2^31, kMantExpInfinity}). frac_bits may be any value in [-1000, 1000].
-/// Cost: clz, 48-entry uint16 table, 3 Newton iterations (9 mul).
+/// Cost: clz, 48-entry uint16 table, 3 Newton iterations (9 mul); M0+ <= 619, M4F <= 133
+/// instructions.
 [[nodiscard]] MantExp rsqrt(std::uint64_t x, int frac_bits) noexcept;
 
 /// 1/sqrt(w) of a sum of squares. w <= 0 gives +infinity (w < 0 is a caller bug).
@@ -217,7 +219,8 @@ template <int F>
 /// atan2(0, 0) = 0. Correctly rounded on the axes and diagonals; elsewhere
 /// |error| <= 21.1 * 2^-30 = 1.97e-8 rad (10.6 LSB of Angle), measured 5.9e-9 rad
 /// (3.1 LSB); see docs/numerics.md. atan2(-y, x) == -atan2(y, x) exactly (except at pi).
-/// Cost: clz, 30 CORDIC shift-add iterations, no multiply, no division.
+/// Cost: clz, 30 CORDIC shift-add iterations, no multiply, no division
+/// (M0+ <= 1307, M4F <= 746 instructions).
 [[nodiscard]] Angle atan2_raw(std::int32_t y, std::int32_t x) noexcept;
 
 /// atan2(y, x) for two values in the same Q format (the scale cancels).
@@ -228,7 +231,8 @@ template <int F>
 
 /// cos and sin of any Angle ([-4, 4) rad), each component within 12.69 LSB of Unit
 /// (1.18e-8) of exact, measured 4.9 LSB; clamped to [-1, 1]. sincos(0) = (1, 0) exactly.
-/// Cost: quadrant reduction in 64-bit adds, 30 CORDIC shift-add iterations, no multiply.
+/// Cost: quadrant reduction in 64-bit adds, 30 CORDIC shift-add iterations, no multiply
+/// (M0+ <= 1143, M4F <= 746 instructions).
 [[nodiscard]] CosSin sincos(Angle a) noexcept;
 
 }  // namespace fx
