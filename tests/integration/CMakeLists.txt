@@ -25,6 +25,24 @@ formation_add_uml_test(NAME test_socketcan_vcan VCAN 2
   SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp test_socketcan.cpp
   LIBS formation_hal_linux)
 
+# candump (can-utils) must see exactly what SocketCanPort sends.
+add_executable(can_send_burst can_send_burst.cpp)
+target_link_libraries(can_send_burst PRIVATE formation_hal_linux formation_warnings)
+find_program(FORMATION_CANDUMP candump)
+if(FORMATION_CANDUMP)
+  add_test(NAME candump_sees_socketcan_frames
+    COMMAND ${FORMATION_UML_RUN} --timeout 300 --
+            ${CMAKE_CURRENT_SOURCE_DIR}/candump_sees_frames.sh $<TARGET_FILE:can_send_burst>)
+  set_tests_properties(candump_sees_socketcan_frames PROPERTIES LABELS "integration;uml"
+    RESOURCE_LOCK vcan TIMEOUT 300)
+endif()
+
+# The runner's own behaviour (status, streams, cwd, env, timeout, leftovers, native path).
+add_test(NAME uml_run_behaviour
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_uml_run.sh ${FORMATION_UML_RUN})
+set_tests_properties(uml_run_behaviour PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan
+  TIMEOUT 600)
+
 # The SIL demo end to end with stand-in vehicles (formation-fake-vehicle); formation-demo
 # itself goes through uml-run when the kernel has no CAN.
 add_test(NAME demo_fake_vehicles
