@@ -19,8 +19,8 @@
 namespace scenario {
 
 /// Largest vehicle id the CAN identifier layout leaves room for (ids are 1..kMaxVehicleId).
-inline constexpr int kMaxVehicleId = 15;
-inline constexpr int kMaxVehicles = 15;
+inline constexpr int kMaxVehicleId = 63;  // proto::max_vehicle (6-bit node field)
+inline constexpr int kMaxVehicles = 32;   // the bus budget of docs/protocol.md section 9
 
 /// Where in the file a value came from (1-based; 0 = unknown).
 struct SourcePos {
