@@ -3,6 +3,24 @@
 # when it can create them and boots User-Mode Linux otherwise.
 set(FORMATION_UML_RUN ${CMAKE_SOURCE_DIR}/host_sim/tools/uml-run)
 
+# AddressSanitizer cannot run inside User-Mode Linux: a UML process has 512 GiB of
+# address space, less than ASan's fixed shadow range (up to 0x10007fff7fff), and dies
+# at start-up ("Shadow memory range interleaves with an existing memory mapping"). So in
+# the host-sanitize preset the binaries that run under uml-run keep UBSan but drop ASan,
+# and are built from the adapter sources (the ASan-instrumented formation_hal_linux
+# would need the ASan runtime).
+if(FORMATION_SANITIZE)
+  add_library(formation_hal_linux_uml STATIC
+    ${CMAKE_SOURCE_DIR}/hal/linux/socketcan_port.cpp ${CMAKE_SOURCE_DIR}/hal/linux/linux_clock.cpp)
+  target_include_directories(formation_hal_linux_uml PUBLIC ${CMAKE_SOURCE_DIR}/hal/linux/include)
+  target_link_libraries(formation_hal_linux_uml PUBLIC formation_hal_api PRIVATE formation_warnings)
+  target_compile_options(formation_hal_linux_uml PUBLIC -fno-sanitize=address)
+  target_link_options(formation_hal_linux_uml PUBLIC -fno-sanitize=address)
+  set(FORMATION_HAL_LINUX_UML formation_hal_linux_uml)
+else()
+  set(FORMATION_HAL_LINUX_UML formation_hal_linux)
+endif()
+
 # formation_add_uml_test(NAME name SOURCES ... LIBS ... [VCAN n] [TIMEOUT s])
 function(formation_add_uml_test)
   cmake_parse_arguments(T "" "NAME;VCAN;TIMEOUT" "SOURCES;LIBS" ${ARGN})
@@ -23,11 +41,11 @@ endfunction()
 
 formation_add_uml_test(NAME test_socketcan_vcan VCAN 2
   SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp test_socketcan.cpp
-  LIBS formation_hal_linux)
+  LIBS ${FORMATION_HAL_LINUX_UML})
 
 # candump (can-utils) must see exactly what SocketCanPort sends.
 add_executable(can_send_burst can_send_burst.cpp)
-target_link_libraries(can_send_burst PRIVATE formation_hal_linux formation_warnings)
+target_link_libraries(can_send_burst PRIVATE ${FORMATION_HAL_LINUX_UML} formation_warnings)
 find_program(FORMATION_CANDUMP candump)
 if(FORMATION_CANDUMP)
   add_test(NAME candump_sees_socketcan_frames
