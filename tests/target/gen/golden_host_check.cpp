@@ -5,6 +5,8 @@
 #include <cinttypes>
 #include <cstdint>
 #include <cstdio>
+#include <set>
+#include <vector>
 
 #include "golden/generated.hpp"
 #include "golden/golden.hpp"
@@ -31,6 +33,26 @@ struct HostPlatform {
   }
 };
 
+/// A set whose outputs are all the same (every input saturating, say) checks little:
+/// require at least a quarter of the vectors to have distinct outputs.
+std::uint32_t degenerate_sets(const golden::Set* sets, std::size_t n) {
+  std::uint32_t bad = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const golden::Set& set = sets[s];
+    std::set<std::vector<golden::Word>> distinct;
+    for (std::uint32_t k = 0; k < set.count; ++k) {
+      const golden::Word* out = set.data + k * (std::size_t{set.n_in} + set.n_out) + set.n_in;
+      distinct.insert(std::vector<golden::Word>(out, out + set.n_out));
+    }
+    if (distinct.size() * 4 < set.count) {
+      std::printf("golden set %s: only %zu distinct outputs in %" PRIu32 " vectors\n", set.name, distinct.size(),
+                  set.count);
+      ++bad;
+    }
+  }
+  return bad;
+}
+
 }  // namespace
 
 int main() {
@@ -41,6 +63,10 @@ int main() {
 #if defined(GOLDEN_HAS_CONTROL)
   failures += golden::run_group<HostPlatform>(golden::kControlGroup, golden::generated::kControlSets,
                                               golden::generated::kControlSetCount, &checked);
+#endif
+  failures += degenerate_sets(kFixedSets, kFixedSetCount);
+#if defined(GOLDEN_HAS_CONTROL)
+  failures += degenerate_sets(golden::generated::kControlSets, golden::generated::kControlSetCount);
 #endif
   const bool caught = golden::corruption_detected<HostPlatform>(golden::kFixedGroup, kFixedSets, kFixedSetCount);
   std::printf("golden self-test: corruption %s\n", caught ? "detected" : "NOT DETECTED");

@@ -20,7 +20,9 @@ inline std::vector<Word> edges(Dom d) {
     case Dom::kPos:
       return {0, 1, 2, 3, INT32_MAX, INT32_MAX - 1, 1 << 16, 1 << 30, (1 << 30) - 1, 0x8000};
     case Dom::kSmall:
-      return {0, 1, -1, 4095, -4096, 2, -2};
+      return {0, 1, -1, 4095, -4096, 2, -2, INT32_MAX, INT32_MIN};
+    case Dom::kHi32:
+      return {0, -1, 1, -2};
     case Dom::kShift:
       return {0, 1, -1, 2, -2, 15, 16, 30, 31, 32, 33, -31, -32, -33, 40, -40};
     case Dom::kBool:
@@ -55,6 +57,8 @@ inline Word draw(Dom d, std::uint32_t k, std::size_t w, std::mt19937_64& rng) {
       const auto m = static_cast<Word>(log_uniform(12));
       return (rng() & 1U) != 0 ? -m : m;
     }
+    case Dom::kHi32:
+      return (rng() % 4 != 0) ? -static_cast<Word>(rng() & 1U) : static_cast<Word>(rng() % 9) - 4;
     case Dom::kShift:
       return static_cast<Word>(rng() % 81) - 40;
     case Dom::kBool:

@@ -152,6 +152,7 @@ enum class Dom : std::uint8_t {
   kMag,    ///< log-uniform magnitude 2^0..2^31, random sign: every scale equally often
   kPos,    ///< as kMag, non-negative
   kSmall,  ///< log-uniform magnitude below 2^12, random sign (e.g. the high word of nearby Pos)
+  kHi32,   ///< high word of an int64 near the int32 range: mostly 0 or -1, else small
   kShift,  ///< small integer in [-40, 40] (shift and exponent arguments)
   kBool,   ///< 0 or 1
 };

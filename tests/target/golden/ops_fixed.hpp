@@ -31,7 +31,7 @@ using D = Dom;
 // clang-format off
 inline constexpr PureOp kFixedOps[] = {
     // ---- fixed.hpp: saturation helpers
-    pure<+[](std::int64_t v) noexcept { return fx::sat32(v); }, Dom::kAny, Dom::kSmall>("sat32"),
+    pure<+[](std::int64_t v) noexcept { return fx::sat32(v); }, Dom::kAny, Dom::kHi32>("sat32"),
     pure<+[](std::int64_t a, std::int64_t b) noexcept { return fx::add_sat64(a, b); },
          Dom::kAny, Dom::kAny, Dom::kAny, Dom::kAny>("add_sat64"),
     pure<+[](std::int64_t a, std::int64_t b) noexcept { return fx::sub_sat64(a, b); },
@@ -67,8 +67,8 @@ inline constexpr PureOp kFixedOps[] = {
     pure<+[](fixed_ops::Wide<32> w) noexcept { return w.narrow<0>(); }, Dom::kAny, Dom::kMag>("Wide<32> narrow<0>"),
     // ---- Pos and delta<F>
     pure<+[](fx::Pos a, fx::Pos b) noexcept { return fx::delta<16>(a, b); }, Dom::kAny, Dom::kSmall, Dom::kAny, Dom::kSmall>("delta<16>"),
-    pure<+[](fx::Pos a, fx::Pos b) noexcept { return fx::delta<30>(a, b); }, Dom::kAny, Dom::kSmall, Dom::kAny, Dom::kSmall>("delta<30>"),
-    pure<+[](fx::Pos a, fx::Pos b) noexcept { return fx::delta<16>(a, b); }, Dom::kAny, Dom::kAny, Dom::kAny, Dom::kAny>("delta<16> far"),
+    // delta<30> of nearby positions (|a - b| < 2 is its range): b = a + d.
+    pure<+[](fx::Pos a, fixed_ops::Q30 d) noexcept { return fx::delta<30>(a.plus(d), a); }, Dom::kAny, Dom::kAny, Dom::kMag>("delta<30>(a + d, a)"),
     pure<+[](fx::Pos a, fixed_ops::Q16 d) noexcept { return a.plus(d); }, Dom::kAny, Dom::kMag, Dom::kMag>("Pos plus(Q16)"),
     pure<+[](fx::Pos a, fx::Pos b) noexcept { return a.minus(b); }, Dom::kAny, Dom::kAny, Dom::kAny, Dom::kAny>("Pos minus"),
     pure<+[](fixed_ops::Q16 q) noexcept { return fx::Pos::from(q); }, Dom::kAny>("Pos from(Q16)"),
@@ -95,7 +95,7 @@ inline constexpr PureOp kFixedOps[] = {
     pure<+[](fixed_ops::Q16 x, fixed_ops::Q16 y) noexcept { return fx::unit_vector(x, y); }, Dom::kMag, Dom::kMag>("unit_vector<16>"),
     // ---- reciprocal and division
     pure<+[](fixed_ops::Q16 x) noexcept { return fx::recip(x); }, Dom::kMag>("recip<16>"),
-    pure<+[](fixed_ops::Q30 x) noexcept { return fx::recip(x); }, Dom::kMag>("recip<30>"),
+    pure<+[](fixed_ops::Q30 x) noexcept { return fx::recip(x); }, Dom::kAny>("recip<30>"),
     pure<+[](fixed_ops::Q16 a, fixed_ops::Q16 b) noexcept { return fx::div(a, b); }, Dom::kMag, Dom::kMag>("div<16>"),
     pure<+[](fixed_ops::Q16 a, fixed_ops::Q16 b) noexcept { return fx::div<30>(a, b); }, Dom::kMag, Dom::kMag>("div<30>(Q16,Q16)"),
     // ---- angles
