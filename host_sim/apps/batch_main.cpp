@@ -12,6 +12,8 @@
 // throughput in vehicle-steps per second. Exit status: 0 done, 2 bad input.
 #include <CLI/CLI.hpp>
 
+#include <time.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -74,13 +76,23 @@ int main(int argc, char** argv) {
 
   try {
     if (bench) {
+      // CPU time of this process (one thread): what one core delivers, independent of
+      // how busy the machine is; wall time is printed beside it.
+      auto cpu_s = [] {
+        timespec ts{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+      };
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = cpu_s();
       const auto res = batch::run_jobs(scenarios, jobs, 1);
+      const double c = cpu_s() - c0;
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       long steps = 0;
       for (const auto& r : res) steps += r.vehicle_steps;
-      std::printf("formation-batch bench: %zu runs, %ld vehicle-steps in %.3f s on 1 thread: %.3g vehicle-steps/s\n",
-                  res.size(), steps, s, static_cast<double>(steps) / s);
+      std::printf("formation-batch bench: %zu runs of %s, %ld vehicle-steps in %.3f s CPU (%.3f s wall) on 1 thread: "
+                  "%.3g vehicle-steps/s per core\n",
+                  res.size(), scenarios[0].name.c_str(), steps, c, s, static_cast<double>(steps) / c);
       return 0;
     }
     batch::ProgressBar bar("formation-batch");

@@ -8,11 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "batch/can_adapters.hpp"
 #include "batch/world_core.hpp"
 #include "fixed/host_convert.hpp"
 #include "hal/fake/fake_bus.hpp"
 #include "node/vehicle_node.hpp"
+#include "vehicle/can_io.hpp"
 #include "vehicle/node_config_builder.hpp"
 #include "world/metrics.hpp"
 
@@ -23,9 +23,10 @@ namespace {
 // 15 vehicles (scenario::kMaxVehicles) + the world's port. Per period a formation port
 // receives at most SYNC + 2 state frames (lead, lead's lead, after the filters) + 15
 // REF_CHECK; the bus carries at most 1 + 15 x 3 frames per step.
-constexpr std::size_t kPorts = scenario::kMaxVehicles + 1;
-constexpr std::size_t kWorldPort = kPorts - 1;
-using Bus = hal::fake::FakeBus<kPorts, 64, 64, 8>;
+// The bus is instantiated for the vehicle count (a delivery visits every port): 6 ports
+// for up to 5 vehicles (the paper's formation), 16 otherwise. The world's port is last.
+template <std::size_t Ports>
+using BusT = hal::fake::FakeBus<Ports, 64, 64, 8>;
 
 constexpr std::uint32_t frame_id(proto::Kind k, int node) {
   return (static_cast<std::uint32_t>(k) << proto::node_bits) | static_cast<std::uint32_t>(node);
@@ -58,21 +59,22 @@ scenario::Scenario with_seed(const scenario::Scenario& base, std::uint64_t seed)
 
 const char* trace_header() { return "t,id,x,y,psi,v,vdot,omega,u,w,xdot_est,ydot_est,spacing_err,flags"; }
 
-RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t seed, const RunOptions& opt) {
-  const scenario::Scenario s = with_seed(base, seed);
-  if (!s.faults.empty()) throw std::invalid_argument(s.name + ": formation-batch does not model [[faults]]; use formation-demo");
+namespace {
+
+template <std::size_t kPorts>
+RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t seed, const RunOptions& opt) {
+  using Bus = BusT<kPorts>;
+  constexpr std::size_t kWorldPort = kPorts - 1;
   const std::size_t n = s.vehicles.size();
-  if (n == 0 || n > scenario::kMaxVehicles) throw std::invalid_argument(s.name + ": 1..15 vehicles");
 
   sim::WorldCore world(s);
   auto fbus = std::make_unique<Bus>(seed);
   auto iobus = std::make_unique<Bus>(seed);
-  const bool measured = s.estimator.type == scenario::EstimatorType::measured;
 
   // Storage that the nodes reference must not move: fixed-size vectors built once.
   std::vector<fnode::NodeConfig> cfg(n);
-  std::vector<std::unique_ptr<CanSensor>> sensor(n);
-  std::vector<std::unique_ptr<CanActuator>> act(n);
+  std::vector<std::unique_ptr<vehicle::CanSensor>> sensor(n);
+  std::vector<std::unique_ptr<vehicle::CanActuator>> act(n);
   std::vector<std::unique_ptr<fnode::VehicleNode>> node(n);
   for (std::size_t i = 0; i < n; ++i) {
     const int id = s.vehicles[i].id;
@@ -90,8 +92,12 @@ RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t
     const hal::CanFilter io[2] = {{frame_id(proto::Kind::sensor_pos, id), 0x7FF, false},
                                   {frame_id(proto::Kind::sensor_vel, id), 0x7FF, false}};
     if (iobus->port(i).set_filters(io) != hal::CanStatus::ok) throw std::logic_error("io filters");
-    sensor[i] = std::make_unique<CanSensor>(iobus->port(i), static_cast<std::uint8_t>(id), measured);
-    act[i] = std::make_unique<CanActuator>(iobus->port(i), static_cast<std::uint8_t>(id));
+    // The vehicle process's own adapters (host_sim/vehicle/can_io.hpp), hinted with the
+    // initial position as there.
+    const scenario::Initial& ini = s.vehicles[i].initial;
+    sensor[i] = std::make_unique<vehicle::CanSensor>(static_cast<std::uint8_t>(id), fx::host::to_pos(ini.x),
+                                                     fx::host::to_pos(ini.y));
+    act[i] = std::make_unique<vehicle::CanActuator>(static_cast<std::uint8_t>(id), iobus->port(i));
     node[i] = std::make_unique<fnode::VehicleNode>(cfg[i], fbus->port(i), *sensor[i], *act[i]);
     if (node[i]->config_error() != fnode::NodeConfigError::ok) throw std::invalid_argument("node configuration");
   }
@@ -149,7 +155,15 @@ RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t
     fbus->step();
     iobus->step();
     for (std::size_t i = 0; i < n; ++i) {
-      sensor[i]->set_tick(tick);
+      // The vehicle process's lockstep input: its sensor frames of seq k, bound to tick k.
+      hal::CanFrame f;
+      auto& io = iobus->port(i);
+      while (true) {
+        const hal::CanStatus st = io.receive(f);
+        if (st == hal::CanStatus::empty) break;
+        if (st == hal::CanStatus::ok) sensor[i]->on_frame(f);
+      }
+      sensor[i]->bind(tick, 0, true);
       node[i]->step(hal::Tick{tick, 0, 0});
     }
     fbus->step();
@@ -227,6 +241,17 @@ RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t
   r.min_separation_time = metrics.min_separation_time();
   r.final_worst_relative_error = metrics.worst_relative_error();
   return r;
+}
+
+}  // namespace
+
+RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t seed, const RunOptions& opt) {
+  const scenario::Scenario s = with_seed(base, seed);
+  if (!s.faults.empty()) throw std::invalid_argument(s.name + ": formation-batch does not model [[faults]]; use formation-demo");
+  const std::size_t n = s.vehicles.size();
+  if (n == 0 || n > scenario::kMaxVehicles) throw std::invalid_argument(s.name + ": 1..15 vehicles");
+  if (n + 1 <= 6) return run_impl<6>(s, run, seed, opt);
+  return run_impl<scenario::kMaxVehicles + 1>(s, run, seed, opt);
 }
 
 std::string to_json(const RunResult& r) {

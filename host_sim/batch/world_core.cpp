@@ -10,6 +10,29 @@
 
 namespace sim {
 
+UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps) noexcept {
+  // The same floating-point operations as sim::unicycle_step, in the same order: since
+  // psi' = omega and v' = vdot do not depend on the state, stage 3 is evaluated at the
+  // angle and speed of stage 2 (s.psi + h/2 omega, s.v + h/2 vdot), so k3 == k2 exactly
+  // and one cos/sin pair per substep is saved. tests/unit/batch checks bit equality.
+  const double h = dt / substeps;
+  const double h2 = h / 2;
+  for (int i = 0; i < substeps; ++i) {
+    const double c1 = std::cos(s.psi), s1 = std::sin(s.psi);
+    const double k1x = s.v * c1, k1y = s.v * s1;
+    const double p2 = s.psi + h2 * u.omega, v2 = s.v + h2 * u.vdot;
+    const double c2 = std::cos(p2), s2 = std::sin(p2);
+    const double k2x = v2 * c2, k2y = v2 * s2;
+    const double p4 = s.psi + h * u.omega, v4 = s.v + h * u.vdot;
+    const double c4 = std::cos(p4), s4 = std::sin(p4);
+    const double k4x = v4 * c4, k4y = v4 * s4;
+    s = UnicycleState{s.x + h / 6 * (k1x + 2 * k2x + 2 * k2x + k4x), s.y + h / 6 * (k1y + 2 * k2y + 2 * k2y + k4y),
+                      s.psi + h / 6 * (u.omega + 2 * u.omega + 2 * u.omega + u.omega),
+                      s.v + h / 6 * (u.vdot + 2 * u.vdot + 2 * u.vdot + u.vdot)};
+  }
+  return s;
+}
+
 WorldCore::WorldCore(const scenario::Scenario& s)
     : s_(s),
       dt_(s.sim.period()),
@@ -57,16 +80,18 @@ const std::vector<WorldFrame>& WorldCore::begin_period() {
     p.y = proto::wrap_position(fx::host::to_pos(py));
     out_.push_back(WorldFrame{proto::encode(p).frame, scenario::Bus::io});
     ++stats_[i].sensor_tx;
+    // SENSOR_VEL always travels (vehicle::CanSensor completes a sample from both frames),
+    // marked "not available" unless the scenario gives the vehicles measured rates.
+    proto::SensorVel v;
+    v.vehicle = node;
+    v.seq = seq;
     if (send_velocity_) {
-      proto::SensorVel v;
-      v.vehicle = node;
-      v.seq = seq;
       v.vx = fx::host::to_q<16>(speed * std::cos(head));
       v.vy = fx::host::to_q<16>(speed * std::sin(head));
-      v.valid = true;
-      out_.push_back(WorldFrame{proto::encode(v).frame, scenario::Bus::io});
-      ++stats_[i].sensor_tx;
     }
+    v.valid = send_velocity_;
+    out_.push_back(WorldFrame{proto::encode(v).frame, scenario::Bus::io});
+    ++stats_[i].sensor_tx;
   }
   return out_;
 }
@@ -87,7 +112,11 @@ void WorldCore::on_io_frame(const hal::CanFrame& f) noexcept {
     ++stats_[i].stale_seq;
     return;
   }
-  u_[i] = UnicycleInput{fx::host::to_double(m.vdot), fx::host::to_double(m.omega)};
+  double vdot = fx::host::to_double(m.vdot);
+  // A speed set-point is reached within the period (an ideal speed loop): the constant
+  // acceleration that takes v to the set-point over dt.
+  if (m.mode == proto::ActuatorMode::speed_rate) vdot = (vdot - x_[i].v) / dt_;
+  u_[i] = UnicycleInput{vdot, fx::host::to_double(m.omega)};
   fresh_[i] = 1;
   ++stats_[i].actuator_rx;
 }
@@ -96,7 +125,7 @@ void WorldCore::end_period() noexcept {
   for (std::size_t i = 0; i < x_.size(); ++i) {
     if (fresh_[i] == 0) ++stats_[i].late;
     fresh_[i] = 0;
-    x_[i] = unicycle_step(x_[i], u_[i], dt_, substeps_);
+    x_[i] = unicycle_step_lean(x_[i], u_[i], dt_, substeps_);
   }
   ++tick_;
 }

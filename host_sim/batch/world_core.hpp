@@ -8,14 +8,17 @@
 //
 //   period k (= tick()):
 //     1. begin_period(): the frames the world transmits now, in this order:
-//        SYNC(k) on the formation bus, then per vehicle (file order) SENSOR_POS (and
-//        SENSOR_VEL when the scenario's estimator is `measured`) with seq = k mod 16 on
-//        the io bus. Sensor values are the true state at t = k dt plus noise.
+//        SYNC(k) on the formation bus, then per vehicle (file order) SENSOR_POS and
+//        SENSOR_VEL with seq = k mod 16 on the io bus; the velocity is marked "not
+//        available" unless the scenario's estimator is `measured` (the vehicles of the
+//        estimator experiments have no rate sensor). Sensor values are the true state at
+//        t = k dt plus noise.
 //     2. (the vehicles run period k and send STATE_DEV / ACTUATOR / STATUS frames)
 //     3. on_io_frame() for every frame the world receives on the io bus; an ACTUATOR
 //        frame of a known vehicle with seq = k mod 16 sets that vehicle's command for
-//        period k (a later one in the same period overrides). Anything else is ignored
-//        and counted.
+//        period k (a later one in the same period overrides); a speed_rate command is
+//        applied as the constant v_dot that reaches the set-point within the period.
+//        Anything else is ignored and counted.
 //     4. end_period(): every plant integrates its command, held over [k dt, (k+1) dt]
 //        (zero-order hold, `world_substeps` RK4 sub-intervals); a vehicle without a
 //        fresh command this period keeps its previous one (counted as late). Then
@@ -46,6 +49,10 @@
 #include "world/unicycle.hpp"
 
 namespace sim {
+
+/// sim::unicycle_step (host_sim/world/unicycle.hpp), bit for bit, with 3 instead of 4
+/// cos/sin evaluations per substep (see world_core.cpp). The world integrates with it.
+UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps) noexcept;
 
 /// A frame the world transmits, with the bus it goes on.
 struct WorldFrame {
