@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "batch/world_core.hpp"
+#include "batch/fast_convert.hpp"
 #include "fixed/host_convert.hpp"
 #include "hal/fake/fake_bus.hpp"
 #include "node/vehicle_node.hpp"
@@ -26,7 +27,7 @@ namespace {
 // The bus is instantiated for the vehicle count (a delivery visits every port): 6 ports
 // for up to 5 vehicles (the paper's formation), 16 otherwise. The world's port is last.
 template <std::size_t Ports>
-using BusT = hal::fake::FakeBus<Ports, 64, 64, 8>;
+using BusT = hal::fake::FakeBus<Ports, 64, 8 * Ports, 8>;
 
 constexpr std::uint32_t frame_id(proto::Kind k, int node) {
   return (static_cast<std::uint32_t>(k) << proto::node_bits) | static_cast<std::uint32_t>(node);
@@ -181,8 +182,8 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
     for (std::size_t i = 0; i < n; ++i) {
       const fnode::StepReport& rep = node[i]->last();
       const fc::ControllerOutput& c = rep.control;
-      const double vdot = fx::host::to_double(c.v_dot), om = fx::host::to_double(c.omega);
-      const double u = fx::host::to_double(c.u), w = fx::host::to_double(c.w);
+      const double vdot = fast::to_double(c.v_dot), om = fast::to_double(c.omega);
+      const double u = fast::to_double(c.u), w = fast::to_double(c.w);
       r.max_abs_vdot = std::max(r.max_abs_vdot, std::fabs(vdot));
       r.max_abs_omega = std::max(r.max_abs_omega, std::fabs(om));
       r.max_abs_u = std::max(r.max_abs_u, std::max(std::fabs(u), std::fabs(w)));
@@ -192,7 +193,7 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
       if (!world.command_fresh(i)) ++r.late_commands;
       if (osc) omega_sc[i].feed(om, kOmegaBand);
       const sim::UnicycleState& x = world.states()[i];
-      const double ex = fx::host::to_double(c.publish.vx), ey = fx::host::to_double(c.publish.vy);
+      const double ex = fast::to_double(c.publish.vx), ey = fast::to_double(c.publish.vy);
       if (t >= 1.0) {
         const double tx = x.v * std::cos(x.psi), ty = x.v * std::sin(x.psi);
         const double ang = std::atan2(tx * ey - ty * ex, tx * ex + ty * ey);

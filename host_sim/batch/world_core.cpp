@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "batch/fast_convert.hpp"
 #include "fixed/host_convert.hpp"
 #include "protocol/protocol.hpp"
 
@@ -76,8 +77,8 @@ const std::vector<WorldFrame>& WorldCore::begin_period() {
     proto::SensorPos p;
     p.vehicle = node;
     p.seq = seq;
-    p.x = proto::wrap_position(fx::host::to_pos(px));
-    p.y = proto::wrap_position(fx::host::to_pos(py));
+    p.x = proto::wrap_position(batch::fast::to_pos(px));
+    p.y = proto::wrap_position(batch::fast::to_pos(py));
     out_.push_back(WorldFrame{proto::encode(p).frame, scenario::Bus::io});
     ++stats_[i].sensor_tx;
     // SENSOR_VEL always travels (vehicle::CanSensor completes a sample from both frames),
@@ -86,8 +87,8 @@ const std::vector<WorldFrame>& WorldCore::begin_period() {
     v.vehicle = node;
     v.seq = seq;
     if (send_velocity_) {
-      v.vx = fx::host::to_q<16>(speed * std::cos(head));
-      v.vy = fx::host::to_q<16>(speed * std::sin(head));
+      v.vx = batch::fast::to_q<16>(speed * std::cos(head));
+      v.vy = batch::fast::to_q<16>(speed * std::sin(head));
     }
     v.valid = send_velocity_;
     out_.push_back(WorldFrame{proto::encode(v).frame, scenario::Bus::io});
@@ -112,11 +113,11 @@ void WorldCore::on_io_frame(const hal::CanFrame& f) noexcept {
     ++stats_[i].stale_seq;
     return;
   }
-  double vdot = fx::host::to_double(m.vdot);
+  double vdot = batch::fast::to_double(m.vdot);
   // A speed set-point is reached within the period (an ideal speed loop): the constant
   // acceleration that takes v to the set-point over dt.
   if (m.mode == proto::ActuatorMode::speed_rate) vdot = (vdot - x_[i].v) / dt_;
-  u_[i] = UnicycleInput{vdot, fx::host::to_double(m.omega)};
+  u_[i] = UnicycleInput{vdot, batch::fast::to_double(m.omega)};
   fresh_[i] = 1;
   ++stats_[i].actuator_rx;
 }

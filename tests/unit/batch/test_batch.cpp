@@ -16,9 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "batch/fast_convert.hpp"
 #include "batch/run.hpp"
 #include "batch/study.hpp"
 #include "batch/world_core.hpp"
+#include "fixed/host_convert.hpp"
 #include "protocol/protocol.hpp"
 #include "scenario/scenario.hpp"
 #include "world/unicycle.hpp"
@@ -99,6 +101,22 @@ TEST(BatchWorld, LeanRk4IsBitIdenticalToUnicycleStep) {
     CHECK(a.psi == b.psi);
     CHECK(a.v == b.v);
   }
+}
+
+TEST(BatchWorld, FastConversionsEqualHostConvert) {
+  std::mt19937_64 rng(test_seed());
+  std::uniform_real_distribution<double> mag(-40, 40);
+  std::uniform_int_distribution<std::int32_t> raw(INT32_MIN, INT32_MAX);
+  for (int i = 0; i < 200000; ++i) {
+    const double v = std::copysign(std::exp2(mag(rng)), mag(rng)) * (i % 7 == 0 ? 1e4 : 1.0);
+    LONGS_EQUAL(fx::host::to_q<16>(v).raw, batch::fast::to_q<16>(v).raw);
+    CHECK(fx::host::to_pos(v).raw == batch::fast::to_pos(v).raw);
+    const auto q = fx::Q<16>::from_raw(raw(rng));
+    CHECK(fx::host::to_double(q) == batch::fast::to_double(q));
+  }
+  CHECK(batch::fast::to_pos(1e300).raw == fx::host::to_pos(1e300).raw);
+  LONGS_EQUAL(fx::host::to_q<16>(-1e300).raw, batch::fast::to_q<16>(-1e300).raw);
+  LONGS_EQUAL(0, batch::fast::to_q<16>(std::nan("")).raw);
 }
 
 TEST(BatchWorld, FrameScheduleAndActuatorHandling) {
