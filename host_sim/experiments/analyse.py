@@ -71,6 +71,7 @@ def stats(rs, fast_limit=20.0):
         "omega_osc": float(np.mean([r["omega_sign_changes"] for r in rs])),
         "clamped": sum(r["state_clamped_steps"] for r in rs),
         "late": sum(r["late_commands"] for r in rs),
+        "close": sum(1 for r in rs if r["min_separation"] < 0.05),
         "stops": {s: sum(1 for r in rs if r["stop"] == s) for s in ("settled", "duration", "diverged")},
     }
 
@@ -138,14 +139,14 @@ def mc_table(results, t1):
 
 
 def limits_table(results):
-    L = ["| study | runs | largest \\|v̇\\| (DU/TU²) | largest \\|ω\\| (deg/TU) | clamp active (runs / vehicle-periods) | STATE_DEV clamped | late ACTUATOR | stops (settled / duration / diverged) |",
-         "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    L = ["| study | runs | largest \\|v̇\\| (DU/TU²) | largest \\|ω\\| (deg/TU) | clamp active (runs / vehicle-periods) | runs with min. sep. < 0.05 DU | STATE_DEV clamped | late ACTUATOR | stops (settled / duration / diverged) |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name in ("table1", "luenberger", "passive-k5", "passive-k50", "rate-free", "ablation-obs1x", "ablation-obs2x",
-                 "ablation-obs5x", "ablation-nolimits"):
+                 "ablation-obs5x", "ablation-nolimits", "compare-luenberger-var05", "compare-passive-k50-var05"):
         s = stats(load(results, name))
         st = s["stops"]
         L.append(f"| {name} | {s['n']} | {s['vdot']:.3f} | {s['omega_deg']:.1f} | {s['limited_runs']} / {100 * s['limited']:.2f} % | "
-                 f"{s['clamped']} | {s['late']} | {st['settled']} / {st['duration']} / {st['diverged']} |")
+                 f"{s['close']} | {s['clamped']} | {s['late']} | {st['settled']} / {st['duration']} / {st['diverged']} |")
     return "\n".join(L) + "\n"
 
 
@@ -158,6 +159,18 @@ def ablation_table(results):
         s = stats(load(results, name))
         L.append(f"| {name} | {label} | {s['fast']}/{s['n']} | {fmt(s['mean_fast'])} | {fmt(s['max_conv'])} | "
                  f"{s['omega_osc']:.1f} | {s['spacing_osc']:.1f} | {s['omega_deg']:.0f} |")
+    return "\n".join(L) + "\n"
+
+
+def compare_table(results):
+    """The same large perturbation (variance 0.50) for the three rate-free-capable schemes."""
+    L = ["| scheme, initial perturbation variance 0.50 | converged (of 100) | within 20 TU | mean convergence (TU) | mean min. separation (DU) | smallest (DU) |",
+         "| --- | --- | --- | --- | --- | --- |"]
+    for name, label in (("compare-luenberger-var05", "Luenberger (rate estimates)"),
+                        ("compare-passive-k50-var05", "passive filter k = 50 (φ(0))"),
+                        ("rate-free", "rate-free (φ(0); β(0) = 0)")):
+        s = stats(load(results, name))
+        L.append(f"| {label} | {s['converged']} | {s['fast']} | {fmt(s['mean_conv'])} | {s['mean_min_sep']:.4f} | {s['min_sep']:.4f} |")
     return "\n".join(L) + "\n"
 
 
@@ -261,17 +274,18 @@ def rate_angle(d):
 
 def fig_rate_angle(results, figdir):
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
-    for scen, label, ls in (("luenberger-case4", "Luenberger", "-"), ("passive-k50-case4", "passive k = 50", "--"),
-                            ("ablation-luenberger-obs1x", "Luenberger, observer 1 x", ":")):
+    for scen, label, col in (("luenberger-case4", "Luenberger 10 x", "tab:blue"),
+                             ("ablation-luenberger-obs1x", "Luenberger 1 x", "tab:purple"),
+                             ("passive-k50-case4", "passive k = 50", "tab:orange")):
         tr = trace(results, scen)
-        for vid in (2, 3):
+        for vid, ls in ((2, "-"), (3, "--")):
             d = tr[vid]
             ang, ratio = rate_angle(d)
             m = d["t"] <= 6
-            axes[0].semilogy(d["t"][m], np.abs(ang[m]) + 1e-6, ls, color=COLORS[vid], lw=0.9, label=f"{label}, V{vid}")
-            axes[1].plot(d["t"][m], ratio[m], ls, color=COLORS[vid], lw=0.9)
-            axes[2].plot(d["t"][m], np.degrees(d["omega"][m]), ls, color=COLORS[vid], lw=0.9)
-    axes[0].set_title("|angle(true velocity, rate used)| (deg)", fontsize=9)
+            axes[0].semilogy(d["t"][m], np.abs(ang[m]) + 1e-6, ls, color=col, lw=0.9, label=f"{label}, V{vid}")
+            axes[1].plot(d["t"][m], ratio[m], ls, color=col, lw=0.9)
+            axes[2].plot(d["t"][m], np.degrees(d["omega"][m]), ls, color=col, lw=0.9)
+    axes[0].set_title("angle between true velocity and rate used (deg)", fontsize=9)
     axes[1].set_title("|rate used| / true speed", fontsize=9)
     axes[1].set_ylim(0, 3)
     axes[2].set_title("commanded ω (deg/TU)", fontsize=9)
@@ -426,6 +440,7 @@ def main():
     doc = replace_block(doc, "limits", limits_table(a.results))
     doc = replace_block(doc, "ablation", ablation_table(a.results))
     doc = replace_block(doc, "settle", settle_check(a.results))
+    doc = replace_block(doc, "compare", compare_table(a.results))
     doc = replace_block(doc, "linearisation", linearisation(a.figures))
     if a.bench and os.path.exists(a.bench):
         with open(a.bench) as fh:

@@ -165,6 +165,12 @@ def main():
               lf_law(4), luenberger(0.10, (p, p)), 1000.0)
     write("ablation-luenberger-nolimits", "Ablation: Luenberger observer, limits not enforced (checked only)",
           lf_law(4), luenberger(0.10), 1000.0, limits=(1000.0, 100000.0))
+    # The rate-free study's larger perturbation (variance 0.50) for the two estimators, to
+    # compare tolerance of initial errors like for like.
+    write("compare-luenberger-var05", "Comparison: case 4, Luenberger, initial rate estimates N(0, 0.50)",
+          lf_law(4), luenberger(0.50), 1000.0)
+    write("compare-passive-k50-var05", "Comparison: case 4, passive filter k = 50, phi(0) N(0, 0.50)",
+          lf_law(4), passive(50.0, 0.50), 1000.0)
     tau1, k1, gamma = RATE_FREE
     rf = ["[law]  # Eq. (28); triple pole -1.5 of s^3 + tau1 s^2 + (gamma + k1^2) s + gamma tau1",
           'type = "rate_free"', f"gamma = {f(gamma)}", f"tau1 = {f(tau1)}", f"k1 = {f(k1)}"]

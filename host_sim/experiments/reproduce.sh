@@ -39,6 +39,10 @@ for a in obs1x obs2x obs5x nolimits; do
   $B "$E/ablation-luenberger-$a.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 \
     --out "$OUT/ablation-$a.jsonl"
 done
+# The rate-free study's perturbation for the estimators (like-for-like tolerance).
+for c in compare-luenberger-var05 compare-passive-k50-var05; do
+  $B "$E/$c.toml" --runs 100 --max-duration 1000 --settle 10 --threads "$THREADS" --out "$OUT/$c.jsonl"
+done
 # Throughput on one core (docs/performance.md).
 $B "$E/table1-case4.toml" --runs 20 --max-duration 100 --bench > "$OUT/bench.txt"
 cat "$OUT/bench.txt"
