@@ -412,8 +412,20 @@ def linearisation(figdir):
     for kind, factor, label in cases:
         speeds_, mx = out[(kind, factor)]
         unstable = speeds_[mx > 1e-9]
-        thr = f"{unstable.max():.3f}" if unstable.size else "never (down to 0.03)"
         f, n = closed_loop(kind, K, V, factor)
+        if unstable.size:
+            # Refine the crossing between the last unstable and the next grid speed.
+            lo = unstable.max()
+            hi = speeds_[speeds_ > lo].min()
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                if np.linalg.eigvals(jacobian(f, n, mid - 0.5)).real.max() > 1e-9:
+                    lo = mid
+                else:
+                    hi = mid
+            thr = f"{0.5 * (lo + hi):.3f}"
+        else:
+            thr = "never (down to 0.03)"
         e05 = np.sort_complex(np.linalg.eigvals(jacobian(f, n, 0.0)))
         e20 = np.sort_complex(np.linalg.eigvals(jacobian(f, n, 19.5)))
         fmt_e = lambda ev: ", ".join(f"{z.real:.2f}{z.imag:+.2f}j" if abs(z.imag) > 1e-6 else f"{z.real:.2f}" for z in ev)
