@@ -13,6 +13,6 @@ target_compile_definitions(formation-demo PRIVATE FORMATION_TOOLS_DIR="${CMAKE_S
 
 # The world process (plants, sensors, actuators, SYNC master) and a stand-in vehicle.
 add_executable(formation-world formation_world.cpp)
-target_link_libraries(formation-world PRIVATE formation_sim formation_core formation_hal_linux CLI11::CLI11)
+target_link_libraries(formation-world PRIVATE formation_sim formation_batch formation_core formation_hal_linux CLI11::CLI11)
 add_executable(formation-fake-vehicle formation_fake_vehicle.cpp)
 target_link_libraries(formation-fake-vehicle PRIVATE formation_scenario formation_core formation_hal_linux CLI11::CLI11)

@@ -59,6 +59,20 @@ int main(int argc, char** argv) {
     return 4;
   }
   hal::SocketCanPort& io = two ? iobus : fbus;
+  {
+    // Kernel filters: SYNC and this vehicle's two sensor frames are all it reads.
+    const auto node = static_cast<std::uint32_t>(id);
+    const hal::CanFilter sync{proto::id_of(proto::Kind::sync, 0).id, 0x7FFu, false};
+    const hal::CanFilter sp{proto::id_of(proto::Kind::sensor_pos, static_cast<std::uint8_t>(node)).id, 0x7FFu, false};
+    const hal::CanFilter sv{proto::id_of(proto::Kind::sensor_vel, static_cast<std::uint8_t>(node)).id, 0x7FFu, false};
+    const hal::CanFilter all[3] = {sync, sp, sv};
+    if (two) {
+      (void)fbus.set_filters(std::span<const hal::CanFilter>(&sync, 1));
+      (void)iobus.set_filters(std::span<const hal::CanFilter>(all + 1, 2));
+    } else {
+      (void)fbus.set_filters(std::span<const hal::CanFilter>(all, 3));
+    }
+  }
 
   std::optional<std::uint32_t> tick;  // SYNC waiting for its sensor frames
   std::optional<std::uint32_t> done;  // last tick answered
@@ -93,13 +107,14 @@ int main(int argc, char** argv) {
     }
     if (!tick) continue;
     const auto seq = static_cast<std::uint8_t>(*tick % proto::seq_modulus);
-    if (!pos || pos->seq != seq || !vel || vel->seq != seq) continue;  // sensors not here yet
+    const bool need_vel = s.estimator.type == scenario::EstimatorType::measured;  // the world sends it only then
+    if (!pos || pos->seq != seq || (need_vel && (!vel || vel->seq != seq))) continue;  // sensors not here yet
     const double t = static_cast<double>(*tick) * dt;
     const auto pr = s.reference.position(t), vr = s.reference.velocity(t);
     const fx::Pos hx = fx::host::to_pos(pr.x + me.slot.x), hy = fx::host::to_pos(pr.y + me.slot.y);
     const double px = fx::host::to_double(proto::unwrap_position(pos->x, hx));
     const double py = fx::host::to_double(proto::unwrap_position(pos->y, hy));
-    if (vel->valid) {
+    if (need_vel && vel->valid) {
       xd_est = fx::host::to_double(vel->vx);
       yd_est = fx::host::to_double(vel->vy);
     } else if (*tick > 0) {

@@ -3,13 +3,16 @@
 //   formation-world SCENARIO --out DIR [--realtime] [--progress-fd N]
 //
 // Owns the plants (RK4 unicycles), the sensors (optional noise), the actuators and the
-// clock, and is the formation's SYNC master (node 0). One control period k:
-//   1. send SYNC(k), then SENSOR_POS / SENSOR_VEL (seq = k mod 16) for every live vehicle;
+// clock, and is the formation's SYNC master (node 0). The per-period plant/sensor/actuator
+// logic is sim::WorldCore (host_sim/batch), shared with formation-batch. Period k:
+//   1. send SYNC(k), then SENSOR_POS (and SENSOR_VEL when the estimator is `measured`),
+//      seq = k mod 16, for every live vehicle;
 //   2. lockstep: wait until every live vehicle's ACTUATOR with seq = k mod 16 arrived
 //      (SYNC(k) and the sensor frames are re-sent every 100 ms while waiting; a vehicle
 //      silent for sim.vehicle_timeout_ms is declared dead);
-//      realtime: collect frames until the period's wall-clock deadline and use each
-//      vehicle's latest command;
+//      realtime: collect frames until the period's wall-clock end; a vehicle whose
+//      ACTUATOR(k) did not arrive by then holds its previous command;
+//      a dead vehicle (kill fault or silent) coasts with zero inputs;
 //   3. log the trace row, integrate every plant over the period with the command held.
 // Every frame seen or sent is written to bus.log (candump -l format, timestamps in
 // simulated time). At the end: trace.csv, summary.json; exit 0 if the formation
@@ -28,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "batch/world_core.hpp"
 #include "fixed/host_convert.hpp"
 #include "hal/linux/socketcan_port.hpp"
 #include "protocol/protocol.hpp"
@@ -46,15 +50,11 @@ struct Bus {
 
 struct Veh {
   int id{0};
-  sim::UnicycleState x;
-  sim::UnicycleInput cmd;      // applied this period
-  bool have_cmd{false};        // an ACTUATOR for the current tick arrived
   bool alive{true};
   bool killed{false};          // by a scheduled kill fault (expected)
   std::int64_t kill_tick{-1};
-  scenario::NormalRng noise{1};
+  std::int64_t dropped_tick{-1};  // io-bus drop fault: this tick's sensor frames are lost
   scenario::NormalRng drop_rng{1};
-  Clock::time_point last_heard;
 };
 
 class BusLog {
@@ -126,21 +126,30 @@ int main(int argc, char** argv) {
   }
   Bus& fbus = buses[0];
   Bus& iobus = buses.back();
+  if (buses.size() > 1) {
+    // On a separate io bus the world needs only the vehicles' ACTUATOR frames (its own
+    // sensor frames are logged when sent): a kernel filter saves a wake-up per frame.
+    const hal::CanFilter act{static_cast<std::uint32_t>(proto::Kind::actuator) << proto::node_bits, 0x7C0u, false};
+    if (iobus.port.set_filters(std::span<const hal::CanFilter>(&act, 1)) != hal::CanStatus::ok) {
+      std::cerr << "formation-world: cannot set the io-bus filter (continuing unfiltered)\n";
+    }
+  }
   BusLog blog;
   if (s.outputs.bus_log && !blog.open(out + "/bus.log")) {
     std::cerr << "formation-world: cannot write " << out << "/bus.log\n";
     return 4;
   }
 
-  // ---- world state
+  // ---- world state: plants, sensors and actuator decoding are sim::WorldCore's (the same
+  // per-period logic as formation-batch, so a batch run equals a multi-process run);
+  // faults, waiting, timing, logging and outputs are this front end's.
   const double dt = s.sim.period();
   const std::int64_t ticks = s.sim.ticks();
+  sim::WorldCore core(s);
   std::vector<Veh> v(s.vehicles.size());
   for (std::size_t i = 0; i < v.size(); ++i) {
     const auto& sv = s.vehicles[i];
     v[i].id = sv.id;
-    v[i].x = {sv.initial.x, sv.initial.y, sv.initial.psi, sv.initial.v};
-    v[i].noise = scenario::NormalRng(s.sensors.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sv.id));
     v[i].drop_rng = scenario::NormalRng(0xD509ull * static_cast<std::uint64_t>(sv.id) + 17);
     if (auto kt = s.kill_time(sv.id)) v[i].kill_tick = static_cast<std::int64_t>(std::llround(*kt / dt));
   }
@@ -149,7 +158,6 @@ int main(int argc, char** argv) {
   std::optional<sim::TraceWriter> trace;
   if (s.outputs.trace) trace.emplace(out + "/trace.csv", s);
 
-  const bool send_vel = s.estimator.type == scenario::EstimatorType::measured;
   auto io_drop = [&](std::size_t i, double t) {
     for (const auto& f : s.faults) {
       if (f.type != scenario::FaultType::drop || f.bus != scenario::Bus::io) continue;
@@ -174,48 +182,35 @@ int main(int argc, char** argv) {
     return false;
   };
 
-  std::vector<sim::UnicycleState> sensed(v.size());
-  auto send_tick = [&](std::int64_t k, bool resend) {
-    const auto tick = static_cast<std::uint32_t>(k);
-    const auto seq = static_cast<std::uint8_t>(tick % proto::seq_modulus);
-    send(fbus, proto::encode(proto::Sync{tick}).frame);
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (!v[i].alive) continue;
-      if (!resend) {
-        // Sample the sensors once per tick (a re-send repeats the same sample).
-        sim::UnicycleState m = v[i].x;
-        m.x += s.sensors.position_std * v[i].noise.normal();
-        m.y += s.sensors.position_std * v[i].noise.normal();
-        m.v += s.sensors.speed_std * v[i].noise.normal();
-        m.psi += s.sensors.heading_std * v[i].noise.normal();
-        sensed[i] = m;
-        if (io_drop(i, t_now)) {
-          sensed[i].v = std::nan("");  // marks "dropped this tick"
-          continue;
-        }
-      } else if (std::isnan(sensed[i].v)) {
-        continue;
+  // The frames of the current period (SYNC + sensors of the live vehicles), kept for
+  // re-sending while waiting.
+  std::vector<sim::WorldFrame> period_frames;
+  auto begin = [&]() {
+    period_frames.clear();
+    for (const auto& wf : core.begin_period()) {
+      if (wf.bus == scenario::Bus::io) {
+        const auto pid = proto::parse_id(wf.frame.id, wf.frame.extended);
+        const auto i = *s.index_of(pid.node);
+        if (!v[i].alive) continue;
+        if (pid.kind == proto::Kind::sensor_pos && io_drop(i, t_now)) v[i].dropped_tick = static_cast<std::int64_t>(core.tick());
+        if (v[i].dropped_tick == static_cast<std::int64_t>(core.tick())) continue;
       }
-      const auto vid = static_cast<std::uint8_t>(v[i].id);
-      proto::SensorPos p;
-      p.vehicle = vid;
-      p.seq = seq;
-      p.x = proto::wrap_position(fx::host::to_pos(sensed[i].x));
-      p.y = proto::wrap_position(fx::host::to_pos(sensed[i].y));
-      if (send(iobus, proto::encode(p).frame)) summary.frames(i).sensor_tx++;
-      proto::SensorVel sv;
-      sv.vehicle = vid;
-      sv.seq = seq;
-      sv.vx = fx::host::to_q<16>(sensed[i].v * std::cos(sensed[i].psi));
-      sv.vy = fx::host::to_q<16>(sensed[i].v * std::sin(sensed[i].psi));
-      sv.valid = send_vel;
-      if (send(iobus, proto::encode(sv).frame)) summary.frames(i).sensor_tx++;
+      period_frames.push_back(wf);
+    }
+  };
+  auto transmit = [&]() {
+    for (const auto& wf : period_frames) {
+      const bool ok = send(wf.bus == scenario::Bus::io ? iobus : fbus, wf.frame);
+      if (ok && wf.bus == scenario::Bus::io) {
+        const auto pid = proto::parse_id(wf.frame.id, wf.frame.extended);
+        summary.frames(*s.index_of(pid.node)).sensor_tx++;
+      }
     }
   };
 
-  // Receive everything queued on every bus; account actuator frames for tick k.
-  auto pump = [&](std::int64_t k) {
-    const auto want = static_cast<std::uint8_t>(static_cast<std::uint32_t>(k) % proto::seq_modulus);
+  // Receive everything queued on every bus.
+  auto pump = [&]() {
+    const auto want = static_cast<std::uint8_t>(core.tick() % proto::seq_modulus);
     for (auto& b : buses) {
       hal::CanFrame fr;
       for (;;) {
@@ -227,22 +222,18 @@ int main(int argc, char** argv) {
         if (!pid.ok()) continue;
         auto idx = s.index_of(pid.node);
         if (!idx) continue;
-        Veh& w = v[*idx];
-        w.last_heard = Clock::now();
         if (pid.kind == proto::Kind::actuator) {
+          if (!v[*idx].alive) continue;  // a dead vehicle's late frame
           proto::Actuator a;
           if (proto::decode(fr, a) != proto::DecodeStatus::ok) {
             summary.frames(*idx).rejected++;
             continue;
           }
-          if (a.seq != want && !rt) {
-            summary.frames(*idx).late++;  // an old period's command (or a duplicate)
+          if (a.seq != want) {
+            summary.frames(*idx).late++;  // another period's command (or a duplicate)
             continue;
           }
-          double lin = fx::host::to_double(a.vdot);
-          if (a.mode == proto::ActuatorMode::speed_rate) lin = (lin - w.x.v) / dt;  // speed set-point
-          w.cmd = {lin, fx::host::to_double(a.omega)};
-          w.have_cmd = true;
+          core.on_io_frame(fr);
           summary.frames(*idx).actuator_rx++;
         } else if (pid.kind == proto::Kind::state_dev || pid.kind == proto::Kind::state_abs_pos ||
                    pid.kind == proto::Kind::state_abs_vel || pid.kind == proto::Kind::status ||
@@ -254,6 +245,16 @@ int main(int argc, char** argv) {
           }
         }
       }
+    }
+  };
+  // A dead vehicle coasts: the world itself feeds it a zero command every period.
+  auto coast_dead = [&]() {
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].alive) continue;
+      proto::Actuator a;
+      a.vehicle = static_cast<std::uint8_t>(v[i].id);
+      a.seq = static_cast<std::uint8_t>(core.tick() % proto::seq_modulus);
+      core.on_io_frame(proto::encode(a).frame);
     }
   };
 
@@ -273,6 +274,7 @@ int main(int argc, char** argv) {
   std::vector<sim::UnicycleState> states(v.size());
   std::vector<sim::UnicycleInput> cmds(v.size());
   std::vector<bool> alive(v.size());
+  std::vector<bool> fresh(v.size());
   std::string end_reason = "duration";
 
   for (std::int64_t k = 0; k <= ticks; ++k) {
@@ -284,38 +286,37 @@ int main(int argc, char** argv) {
         summary.set_died(i, t_now, "killed by the scenario's fault");
         report("dead: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (kill fault)");
       }
-      if (!rt) v[i].have_cmd = false;
-      if (!v[i].alive) v[i].cmd = {0, 0};  // a dead vehicle coasts
     }
+    states = core.states();  // the state at t_k that the sensors sample
+    begin();
+    transmit();
     if (rt) {
+      // Realtime: the period runs on the wall clock; ACTUATOR(k) frames that arrive
+      // before its end drive it, a vehicle without one holds its previous command.
       const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(t_now * s.sim.tu_seconds));
-      while (Clock::now() < deadline) {
-        pump(k);
+                                        std::chrono::duration<double>((t_now + dt) * s.sim.tu_seconds));
+      for (;;) {
+        pump();
         const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-        wait_readable(static_cast<int>(std::max<long>(0, left)));
+        if (left <= 0) break;
+        wait_readable(static_cast<int>(left));
       }
-      pump(k);
-      send_tick(k, false);
     } else {
-      send_tick(k, false);
       const auto t_start = Clock::now();
       auto last_send = t_start;
       // Tick 0 also covers process start-up: allow 10x the timeout for it.
       const int limit_ms = k == 0 ? 10 * timeout_ms : timeout_ms;
       for (;;) {
-        pump(k);
+        pump();
         bool all = true;
-        for (const auto& w : v) all = all && (!w.alive || w.have_cmd);
+        for (std::size_t i = 0; i < v.size(); ++i) all = all && (!v[i].alive || core.command_fresh(i));
         if (all) break;
         const auto now = Clock::now();
         const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(now - t_start).count();
         if (waited >= limit_ms) {
           for (std::size_t i = 0; i < v.size(); ++i) {
-            if (v[i].alive && !v[i].have_cmd) {
+            if (v[i].alive && !core.command_fresh(i)) {
               v[i].alive = false;
-              v[i].cmd = {0, 0};
-              summary.frames(i).late++;
               summary.set_died(i, t_now, "no actuator frame for " + std::to_string(limit_ms) + " ms");
               report("dead: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (silent for " +
                      std::to_string(limit_ms) + " ms)");
@@ -324,24 +325,25 @@ int main(int argc, char** argv) {
           break;
         }
         if (now - last_send > std::chrono::milliseconds(100)) {
-          send_tick(k, true);
+          transmit();  // the same SYNC(k) and sensor sample again
           last_send = now;
         }
         wait_readable(10);
       }
     }
-    // The command that holds over [t_k, t_k+1): lockstep: this tick's; realtime: latest.
+    coast_dead();
     for (std::size_t i = 0; i < v.size(); ++i) {
-      states[i] = v[i].x;
-      cmds[i] = v[i].cmd;
       alive[i] = v[i].alive;
-      const bool sat = std::fabs(v[i].cmd.vdot) > s.limits.a_max + 1e-9 || std::fabs(v[i].cmd.omega) > s.limits.omega_max + 1e-9;
-      rows[i] = {t_now, v[i].id, v[i].x, v[i].cmd, 0, 0, v[i].alive, sat, v[i].have_cmd};
+      fresh[i] = core.command_fresh(i);
+    }
+    core.end_period();  // integrates [t_k, t_k+1) with the period's commands
+    cmds = core.commands();
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const bool sat = std::fabs(cmds[i].vdot) > s.limits.a_max + 1e-9 || std::fabs(cmds[i].omega) > s.limits.omega_max + 1e-9;
+      rows[i] = {t_now, v[i].id, states[i], cmds[i], 0, 0, alive[i], sat, fresh[i]};
     }
     summary.observe(t_now, states, cmds, alive);
     if (trace && k % s.outputs.trace_every == 0) trace->write_period(rows);
-    if (k == ticks) break;
-    for (auto& w : v) w.x = sim::unicycle_step(w.x, w.cmd, dt, s.sim.world_substeps);
     if (k % 10 == 0) {
       char buf[32];
       std::snprintf(buf, sizeof buf, "t=%.3f", t_now);
