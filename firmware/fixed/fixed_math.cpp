@@ -96,6 +96,14 @@ constexpr std::int64_t kHalfPiQ60 = 1811004864519280711;  // round(pi/2 * 2^60)
 constexpr std::int32_t rshr(std::int32_t v, int s) noexcept { return (v >> s) + ((v >> (s - 1)) & 1); }
 constexpr std::uint32_t urshr(std::uint32_t v, int s) noexcept { return (v >> s) + ((v >> (s - 1)) & 1u); }
 
+using detail::umul32;
+
+/// u * s exactly for u < 2^32 and signed s (u need not fit int32): u*s = u*|s| negated.
+inline std::int64_t umul_signed(std::uint32_t u, std::int32_t s) noexcept {
+  const std::int64_t p = static_cast<std::int64_t>(umul32(u, detail::magnitude(s)));
+  return s < 0 ? -p : p;
+}
+
 /// The top 32 bits of m64 in [2^62, 2^64), rounded (saturated at 2^32 - 1).
 constexpr std::uint32_t round_high(std::uint64_t m64) noexcept {
   const std::uint64_t hi = (m64 >> 32) + ((m64 >> 31) & 1u);
@@ -110,11 +118,11 @@ std::uint32_t rsqrt_q30(std::uint32_t m) noexcept {
   std::uint32_t y = static_cast<std::uint32_t>(kRsqrtTable[(m >> 26) - kRsqrtTableFirst]) << 15;
   for (int k = 0; k < 3; ++k) {
     // M*Y in Q0.31 (<= 1.02 * 2^31: fits), rounded.
-    const std::uint32_t z = static_cast<std::uint32_t>((std::uint64_t{m} * y + (std::uint64_t{1} << 30)) >> 31);
+    const std::uint32_t z = static_cast<std::uint32_t>((umul32(m, y) + (std::uint64_t{1} << 30)) >> 31);
     // 1 - M*Y^2 in Q.61; |r| <= 0.031 * 2^61 after the table guess.
-    const std::int64_t r = static_cast<std::int64_t>((std::uint64_t{1} << 61) - std::uint64_t{z} * y);
+    const std::int64_t r = static_cast<std::int64_t>((std::uint64_t{1} << 61) - umul32(z, y));
     const std::int32_t r32 = static_cast<std::int32_t>(r >> 29);  // Q.32
-    const std::int64_t corr = (static_cast<std::int64_t>(y) * r32 + (std::int64_t{1} << 32)) >> 33;
+    const std::int64_t corr = (umul_signed(y, r32) + (std::int64_t{1} << 32)) >> 33;
     y = static_cast<std::uint32_t>(static_cast<std::int64_t>(y) + corr);
   }
   // The exact value lies in [2^30, 2^31] (Y in [1, 2]): clamping only removes error.
@@ -131,13 +139,13 @@ std::uint32_t recip_floor_q31(std::uint32_t dn) noexcept {
   // 48/17 * 2^31 and 16/17 * 2^32, rounded; v0 = 48/17 * 2^31 - (16/17) * dn.
   constexpr std::uint64_t kA = 6063483241u;
   constexpr std::uint64_t kB = 4042322161u;
-  std::uint32_t v = static_cast<std::uint32_t>(kA - ((std::uint64_t{dn} * kB) >> 32));
+  std::uint32_t v = static_cast<std::uint32_t>(kA - (umul32(dn, kB) >> 32));
   for (int k = 0; k < 3; ++k) {
-    const std::int64_t r = static_cast<std::int64_t>((std::uint64_t{1} << 63) - std::uint64_t{dn} * v);  // Q.63
+    const std::int64_t r = static_cast<std::int64_t>((std::uint64_t{1} << 63) - umul32(dn, v));  // Q.63
     const std::int32_t r32 = static_cast<std::int32_t>(r >> 31);                                       // Q.32
-    v = static_cast<std::uint32_t>(static_cast<std::int64_t>(v) + ((static_cast<std::int64_t>(v) * r32) >> 32));
+    v = static_cast<std::uint32_t>(static_cast<std::int64_t>(v) + (umul_signed(v, r32) >> 32));
   }
-  std::int64_t rem = static_cast<std::int64_t>((std::uint64_t{1} << 63) - std::uint64_t{dn} * v);
+  std::int64_t rem = static_cast<std::int64_t>((std::uint64_t{1} << 63) - umul32(dn, v));
   while (rem < 0) {
     --v;
     rem += dn;
@@ -160,18 +168,18 @@ std::uint32_t isqrt(std::uint64_t x) noexcept {
   const std::uint32_t m = round_high(m64);
   const std::uint32_t y = rsqrt_q30(m);
   // s ~ sqrt(m64) = M*Y * 2^32 (within about 10 units).
-  std::uint64_t s = (std::uint64_t{m} * y + (std::uint64_t{1} << 29)) >> 30;
+  std::uint64_t s = (umul32(m, y) + (std::uint64_t{1} << 29)) >> 30;
   if (s > 0xFFFFFFFFu) s = 0xFFFFFFFFu;
   // One Newton step on the residual: s += (m64 - s^2) / (2 s), with 1/(2s) = Y / 2^33.
-  const std::int64_t d = static_cast<std::int64_t>(m64 - s * s);
-  const std::int64_t c = (static_cast<std::int64_t>(sat32(d >> 8)) * static_cast<std::int64_t>(y)) >> 55;
+  const std::int64_t d = static_cast<std::int64_t>(m64 - umul32(static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s)));
+  const std::int64_t c = umul_signed(y, sat32(d >> 8)) >> 55;
   std::int64_t t = static_cast<std::int64_t>(s) + c;
   if (t < 0) t = 0;
   if (t > 0xFFFFFFFF) t = 0xFFFFFFFF;
   s = static_cast<std::uint64_t>(t);
   // Now |s - sqrt(m64)| < 2: make it the floor.
-  while (s * s > m64) --s;
-  while (s < 0xFFFFFFFFu && (s + 1) * (s + 1) <= m64) ++s;
+  while (umul32(static_cast<std::uint32_t>(s), static_cast<std::uint32_t>(s)) > m64) --s;
+  while (s < 0xFFFFFFFFu && umul32(static_cast<std::uint32_t>(s + 1), static_cast<std::uint32_t>(s + 1)) <= m64) ++s;
   return static_cast<std::uint32_t>(s >> (e / 2));
 }
 
@@ -198,7 +206,7 @@ std::int32_t sqrt_scaled(std::uint64_t x, int shift) noexcept {
   std::uint64_t r = 0;
   if (k == 0) {
     // round(sqrt(x)) = f + 1 iff x > f^2 + f (x is an integer, so never a tie).
-    r = f + ((x - f * f > f) ? 1u : 0u);
+    r = f + ((x - umul32(static_cast<std::uint32_t>(f), static_cast<std::uint32_t>(f)) > f) ? 1u : 0u);
   } else if (k < 34) {
     // floor(sqrt(x) / 2^k + 1/2) = floor((f + 2^(k-1)) / 2^k), f = floor(sqrt(x)).
     r = (f + (std::uint64_t{1} << (k - 1))) >> k;
@@ -237,9 +245,9 @@ UDiv udiv64_32(std::uint64_t n, std::uint32_t d) noexcept {
   const std::uint64_t nh = nn >> 32;
   const std::uint64_t nl = nn & 0xFFFFFFFFu;
   // q ~ nn * v / 2^63, never above floor(nn / dn) and at most 3 below it.
-  const std::uint64_t t = nh * v + ((nl * v) >> 32);
+  const std::uint64_t t = umul32(static_cast<std::uint32_t>(nh), v) + (umul32(static_cast<std::uint32_t>(nl), v) >> 32);
   std::uint64_t q = t >> 31;
-  std::uint64_t r = nn - q * dn;
+  std::uint64_t r = nn - umul32(static_cast<std::uint32_t>(q), dn);
   while (r >= dn) {
     ++q;
     r -= dn;

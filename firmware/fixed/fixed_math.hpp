@@ -11,8 +11,9 @@
 //  - results are rounded (round-half-up, like fixed.hpp) and saturated, never wrapped;
 //  - every error bound quoted below is derived in docs/numerics.md and measured
 //    against a double/long-double reference by tests/unit/fixed.
-// Costs are in 32x32->64 multiplies ("mul"): one UMULL/SMULL on Cortex-M4, a short
-// __aeabi_lmul call on Cortex-M0.
+// Costs are in 32x32->64 multiplies ("mul"): one UMULL on Cortex-M4, four 16x16 MULS
+// inline on Cortex-M0 (detail::umul32; the compiler's own choice there would be a call of
+// the generic 64x64 __aeabi_lmul).
 #pragma once
 
 #include <cstdint>
@@ -32,18 +33,48 @@ inline constexpr std::int64_t kPiQ60 = 3622009729038561421;
 inline constexpr Angle kPi = Angle::from_raw(1686629713);
 inline constexpr Angle kHalfPi = Angle::from_raw(843314857);
 
+// ---------------------------------------------------------------- helpers
+
+namespace detail {
+[[nodiscard]] constexpr std::uint32_t magnitude(std::int32_t v) noexcept {
+  return v < 0 ? 0u - static_cast<std::uint32_t>(v) : static_cast<std::uint32_t>(v);
+}
+
+/// Exact 32x32 -> 64 unsigned product from four 16x16 multiplies. GCC on ARMv6-M
+/// (Cortex-M0/M0+, which has no UMULL) turns a widening multiply into a call of the
+/// generic 64x64 __aeabi_lmul (~45 instructions); this is ~20 inline instructions there.
+/// Elsewhere umul32 is the plain widening multiply (UMULL). Tested against it on the host.
+[[nodiscard]] constexpr std::uint64_t umul32_split(std::uint32_t a, std::uint32_t b) noexcept {
+  const std::uint32_t al = a & 0xFFFFu;
+  const std::uint32_t ah = a >> 16;
+  const std::uint32_t bl = b & 0xFFFFu;
+  const std::uint32_t bh = b >> 16;
+  std::uint64_t r = (static_cast<std::uint64_t>(ah * bh) << 32) + al * bl;
+  r += static_cast<std::uint64_t>(al * bh) << 16;
+  r += static_cast<std::uint64_t>(ah * bl) << 16;
+  return r;
+}
+[[nodiscard]] constexpr std::uint64_t umul32(std::uint32_t a, std::uint32_t b) noexcept {
+#if defined(__ARM_ARCH_6M__)
+  return umul32_split(a, b);
+#else
+  return static_cast<std::uint64_t>(a) * b;
+#endif
+}
+}  // namespace detail
+
 // ---------------------------------------------------------------- integer kernels
 
 /// floor(sqrt(x)), exact for every x (0 -> 0, 2^64-1 -> 2^32-1).
 /// Cost: clz, table lookup, 3 rsqrt Newton iterations (9 mul) + 4 mul, then a
 /// correction of at most one step each way. Measured (instructions, max over golden
-/// vectors, docs/numerics.md): Cortex-M0+ 961, Cortex-M4F 203.
+/// vectors, docs/numerics.md): Cortex-M0+ 820, Cortex-M4F 198.
 [[nodiscard]] std::uint32_t isqrt(std::uint64_t x) noexcept;
 
 /// round(sqrt(x * 2^shift)) (round half up), saturated to INT32_MAX. Exact (correctly
 /// rounded) for every x when shift is even or x < 2^63; for an odd negative shift and
 /// x >= 2^63 the last bit of x is dropped first (relative error < 2^-63).
-/// Cost: isqrt plus a compare (M0+ <= 1034, M4F <= 249 instructions).
+/// Cost: isqrt plus a compare (M0+ <= 929, M4F <= 250 instructions).
 [[nodiscard]] std::int32_t sqrt_scaled(std::uint64_t x, int shift) noexcept;
 
 /// Result of an exact unsigned 64/32 division.
@@ -56,7 +87,7 @@ struct UDiv {
 /// Exact floor(n / d) and remainder, without a divide instruction. Fails (ok = false,
 /// quot = 0xFFFFFFFF, rem = 0) when d == 0 or n >= d * 2^32.
 /// Cost: clz, 3 reciprocal Newton iterations (6 mul) + 4 mul, at most 3 + 3 correction
-/// steps (M0+ <= 728, M4F <= 133 instructions).
+/// steps (M0+ <= 622, M4F <= 133 instructions).
 [[nodiscard]] UDiv udiv64_32(std::uint64_t n, std::uint32_t d) noexcept;
 
 /// round(+-n / d) (round half up in the signed sense; negative selects -n/d),
@@ -88,10 +119,9 @@ template <int R, int F>
 /// hypot(min, min)).
 template <int F>
 [[nodiscard]] inline Q<F> hypot(Q<F> a, Q<F> b) noexcept {
-  const std::int64_t ar = a.raw;
-  const std::int64_t br = b.raw;
-  const std::uint64_t s = static_cast<std::uint64_t>(ar * ar) + static_cast<std::uint64_t>(br * br);
-  return Q<F>::from_raw(sqrt_scaled(s, 0));
+  const std::uint32_t am = detail::magnitude(a.raw);
+  const std::uint32_t bm = detail::magnitude(b.raw);
+  return Q<F>::from_raw(sqrt_scaled(detail::umul32(am, am) + detail::umul32(bm, bm), 0));
 }
 
 // ---------------------------------------------------------------- reciprocal square root
@@ -108,7 +138,7 @@ inline constexpr std::int32_t kMantExpInfinity = 4096;
 /// 1/sqrt(x / 2^frac_bits) for the unsigned value x with frac_bits fraction bits.
 /// Relative error <= 1.7502 * 2^-30 (1.63e-9) for every x > 0; x == 0 gives +infinity
 /// ({2^31, kMantExpInfinity}). frac_bits may be any value in [-1000, 1000].
-/// Cost: clz, 48-entry uint16 table, 3 Newton iterations (9 mul); M0+ <= 619, M4F <= 133
+/// Cost: clz, 48-entry uint16 table, 3 Newton iterations (9 mul); M0+ <= 533, M4F <= 135
 /// instructions.
 [[nodiscard]] MantExp rsqrt(std::uint64_t x, int frac_bits) noexcept;
 
@@ -125,8 +155,9 @@ template <int F>
 /// a * s in Q<R>, rounded once and saturated. Cost: 1 mul + shift.
 template <int R, int A>
 [[nodiscard]] constexpr Q<R> mul(Q<A> a, MantExp s) noexcept {
-  const std::int64_t p = static_cast<std::int64_t>(a.raw) * static_cast<std::int64_t>(s.mant);
-  return Q<R>::from_raw(sat32(shift_round64(p, A - R - s.exp)));
+  // |a| * mant <= 2^31 * 2^31: exact in int64.
+  const std::int64_t m = static_cast<std::int64_t>(detail::umul32(detail::magnitude(a.raw), s.mant));
+  return Q<R>::from_raw(sat32(shift_round64(a.raw < 0 ? -m : m, A - R - s.exp)));
 }
 
 /// s as Q<R>, rounded and saturated (+infinity saturates to max()).
@@ -147,20 +178,15 @@ struct CosSin {
 /// Cost: rsqrt + 2 mul.
 template <int F>
 [[nodiscard]] inline CosSin unit_vector(Q<F> x, Q<F> y) noexcept {
-  const std::int64_t xr = x.raw;
-  const std::int64_t yr = y.raw;
-  const MantExp inv = rsqrt(static_cast<std::uint64_t>(xr * xr) + static_cast<std::uint64_t>(yr * yr), 0);
+  const std::uint32_t xm = detail::magnitude(x.raw);
+  const std::uint32_t ym = detail::magnitude(y.raw);
+  const MantExp inv = rsqrt(detail::umul32(xm, xm) + detail::umul32(ym, ym), 0);
   // Treat the raw values as Q<0>: the scale 2^-F cancels in x / |(x, y)|.
   return CosSin{mul<30>(Q<0>::from_raw(x.raw), inv), mul<30>(Q<0>::from_raw(y.raw), inv)};
 }
 
 // ---------------------------------------------------------------- reciprocal and division
 
-namespace detail {
-[[nodiscard]] constexpr std::uint32_t magnitude(std::int32_t v) noexcept {
-  return v < 0 ? 0u - static_cast<std::uint32_t>(v) : static_cast<std::uint32_t>(v);
-}
-}  // namespace detail
 
 /// 1/x, correctly rounded (|error| <= 0.5 LSB) wherever the result fits; saturates to
 /// max()/min() where |1/x| exceeds the format (for Q15.16: |x| <= 2 LSB) and at x == 0
@@ -220,7 +246,8 @@ template <int F>
 /// |error| <= 21.1 * 2^-30 = 1.97e-8 rad (10.6 LSB of Angle), measured 5.9e-9 rad
 /// (3.1 LSB); see docs/numerics.md. atan2(-y, x) == -atan2(y, x) exactly (except at pi).
 /// Cost: clz, 30 CORDIC shift-add iterations, no multiply, no division
-/// (M0+ <= 1307, M4F <= 746 instructions).
+/// (M0+ <= 647, M4F <= 439 instructions unrolled;
+/// 1307 / 746 with FORMATION_FX_CORDIC_UNROLL=OFF).
 [[nodiscard]] Angle atan2_raw(std::int32_t y, std::int32_t x) noexcept;
 
 /// atan2(y, x) for two values in the same Q format (the scale cancels).
@@ -230,9 +257,10 @@ template <int F>
 }
 
 /// cos and sin of any Angle ([-4, 4) rad), each component within 12.69 LSB of Unit
-/// (1.18e-8) of exact, measured 4.9 LSB; clamped to [-1, 1]. sincos(0) = (1, 0) exactly.
+/// (1.18e-8) of exact, measured 5.5 LSB; clamped to [-1, 1]. sincos(0) = (1, 0) exactly.
 /// Cost: quadrant reduction in 64-bit adds, 30 CORDIC shift-add iterations, no multiply
-/// (M0+ <= 1143, M4F <= 746 instructions).
+/// (M0+ <= 689, M4F <= 463 instructions unrolled;
+/// 1143 / 746 with FORMATION_FX_CORDIC_UNROLL=OFF).
 [[nodiscard]] CosSin sincos(Angle a) noexcept;
 
 }  // namespace fx

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "fixed/fixed.hpp"
+#include "fixed/fixed_math.hpp"
 #include "fixed/host_convert.hpp"
 #include "fixed_test_support.hpp"
 
@@ -185,4 +186,18 @@ TEST(FixedProps, PositionDeltaAndArithmetic) {
     CHECK_EQUAL(static_cast<std::int64_t>(static_cast<i128>(q) << 16), fx::Pos::from(fx::Dist::from_raw(q)).raw);
     CHECK((pa < pb) == (a < b));
   }
+}
+
+// The Cortex-M0 widening multiply of fixed_math (four 16x16 products) against the native one.
+TEST(FixedProps, SplitWideningMultiplyIsExact) {
+  auto g = fxtest::rng_for("props-umul");
+  const std::uint32_t edge[] = {0, 1, 2, 0xFFFFu, 0x10000u, 0x7FFFFFFFu, 0x80000000u, 0xFFFFFFFEu, 0xFFFFFFFFu};
+  for (std::uint32_t a : edge)
+    for (std::uint32_t b : edge) CHECK_EQUAL(std::uint64_t{a} * b, fx::detail::umul32_split(a, b));
+  for (int i = 0; i < kN; ++i) {
+    const std::uint32_t a = static_cast<std::uint32_t>(g());
+    const std::uint32_t b = static_cast<std::uint32_t>(fxtest::log_uniform_bits(g, 1, 32));
+    CHECK_EQUAL(std::uint64_t{a} * b, fx::detail::umul32_split(a, b));
+  }
+  static_assert(fx::detail::umul32_split(0xFFFFFFFFu, 0xFFFFFFFFu) == 0xFFFFFFFE00000001ull);
 }
