@@ -10,8 +10,8 @@
 //   2. lockstep: wait until every live vehicle's ACTUATOR with seq = k mod 16 arrived
 //      (SYNC(k) and the sensor frames are re-sent every 100 ms while waiting; a vehicle
 //      silent for sim.vehicle_timeout_ms is declared dead);
-//      realtime: collect frames until the period's wall-clock end; a vehicle whose
-//      ACTUATOR(k) did not arrive by then holds its previous command;
+//      realtime: collect frames until the period's wall-clock end; the latest ACTUATOR
+//      received (of any period) drives the plant, a vehicle without one holds its command;
 //      a dead vehicle (kill fault or silent) coasts with zero inputs;
 //   3. log the trace row, integrate every plant over the period with the command held.
 // Every frame seen or sent is written to bus.log (candump -l format, timestamps in
@@ -231,6 +231,10 @@ int main(int argc, char** argv) {
           }
           if (a.seq != want) {
             summary.frames(*idx).late++;  // another period's command (or a duplicate)
+            if (!rt) continue;
+            // Realtime: the latest command wins, whatever period it was computed for.
+            a.seq = want;
+            core.on_io_frame(proto::encode(a).frame);
             continue;
           }
           core.on_io_frame(fr);
@@ -291,8 +295,8 @@ int main(int argc, char** argv) {
     begin();
     transmit();
     if (rt) {
-      // Realtime: the period runs on the wall clock; ACTUATOR(k) frames that arrive
-      // before its end drive it, a vehicle without one holds its previous command.
+      // Realtime: the period runs on the wall clock; the latest ACTUATOR received by its
+      // end drives it (see pump), a vehicle without one holds its previous command.
       const auto deadline = wall0 + std::chrono::duration_cast<Clock::duration>(
                                         std::chrono::duration<double>((t_now + dt) * s.sim.tu_seconds));
       for (;;) {

@@ -2,7 +2,7 @@
 # End-to-end: formation-demo -> (uml-run) -> formation-world + one formation-fake-vehicle
 # per vehicle over vcan. Checks exit statuses and outputs of a converging run and of a
 # run in which a kill fault ends vehicle 2 at t = 2.5 TU (expected: not converged,
-# status 1, the death recorded in summary.json, no "died unexpectedly").
+# status 1, the death recorded in summary.json, no "died unexpectedly"), and a realtime run.
 #   demo_fake_vehicles.sh FORMATION_DEMO SOURCE_DIR WORK_DIR
 set -u
 demo=$1 src=$2 work=$3
@@ -33,4 +33,12 @@ cat "$work/kill.out"
 check "[ $rc -eq 1 ]" "kill fault: not converged, status 1 (got $rc)"
 check "! grep -q 'died unexpectedly' '$work/kill.out'" "kill fault: the scheduled death is not a failure"
 check "grep -q '\"died_at\": 2.5' '$work/kill/summary.json'" "kill fault: death at 2.5 TU in summary.json"
+# Realtime: wall-clock paced, so the result depends on the machine; only check that it
+# runs to the end and traces every period.
+"$demo" "$src/host_sim/scenarios/paper-case4-realtime.toml" --out "$work/rt" --no-plots --vehicle-cmd "$fake" \
+  >"$work/rt.out" 2>&1
+rc=$?
+cat "$work/rt.out"
+check "[ $rc -eq 0 ] || [ $rc -eq 1 ]" "realtime: runs to the end (status $rc)"
+check "[ \$(wc -l < '$work/rt/trace.csv') -eq 2506 ]" "realtime: one trace row per vehicle per period"
 exit $fail
