@@ -30,7 +30,9 @@ template <int F>
 [[nodiscard]] inline Pos to_pos(double v) noexcept {
   if (std::isnan(v)) return Pos{};
   const double scaled = std::nearbyint(std::ldexp(v, Pos::frac_bits));
-  if (scaled >= 9.2233720368547748e18) return Pos::from_raw(INT64_MAX);
+  // 2^63 exactly: the literal 9.2233720368547748e18 used before rounds to 2^63 - 1024,
+  // which is representable and was wrongly saturated.
+  if (scaled >= 0x1p63) return Pos::from_raw(INT64_MAX);
   if (scaled <= -9.2233720368547758e18) return Pos::from_raw(INT64_MIN);
   return Pos::from_raw(static_cast<std::int64_t>(scaled));
 }

@@ -4,6 +4,7 @@
 // values). Run under the host-sanitize preset, these also prove that no operation
 // reaches signed-overflow or shift undefined behaviour on the sampled inputs.
 // Bound: 0 (the operations are specified exactly: round half up, then saturate).
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -200,4 +201,19 @@ TEST(FixedProps, SplitWideningMultiplyIsExact) {
     CHECK_EQUAL(std::uint64_t{a} * b, fx::detail::umul32_split(a, b));
   }
   static_assert(fx::detail::umul32_split(0xFFFFFFFFu, 0xFFFFFFFFu) == 0xFFFFFFFE00000001ull);
+}
+
+TEST(FixedProps, HostPositionConversionSaturatesOnlyBeyondTheRange) {
+  // The largest double below 2^63 is 2^63 - 1024: representable, so not saturated.
+  const double below = std::ldexp(0x1p63 - 1024.0, -32);
+  CHECK_EQUAL(INT64_MAX - 1023, fx::host::to_pos(below).raw);
+  CHECK_EQUAL(INT64_MAX, fx::host::to_pos(std::ldexp(1.0, 31)).raw);
+  CHECK_EQUAL(INT64_MIN, fx::host::to_pos(-std::ldexp(1.0, 31)).raw);
+  CHECK_EQUAL(INT64_MIN, fx::host::to_pos(-1e300).raw);
+  auto g = fxtest::rng_for("props-to-pos");
+  for (int i = 0; i < kN / 4; ++i) {
+    // Raw values exactly representable as double (53 significant bits) round-trip.
+    const std::int64_t r = raw64(g) >> 11;
+    CHECK_EQUAL(r, fx::host::to_pos(fx::host::to_double(fx::Pos::from_raw(r))).raw);
+  }
 }
