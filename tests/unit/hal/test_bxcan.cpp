@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <optional>
+#include <type_traits>
 
 #include "bxcan_model.hpp"
 #include "hal/stm32f4/bxcan.hpp"
@@ -43,6 +44,10 @@ long find_write(const BxCanModel& m, std::uint32_t off, std::size_t from = 0) {
 }
 
 }  // namespace
+
+// No heap and no hidden state: the driver owns nothing that needs destroying.
+static_assert(std::is_trivially_destructible_v<BxCan<hal::stm32f4::Mmio>>);
+static_assert(std::is_final_v<BxCan<hal::stm32f4::Mmio>>);
 
 // ------------------------------------------------------------------ bit timing
 

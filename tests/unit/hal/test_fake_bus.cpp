@@ -79,6 +79,10 @@ TEST(FakeBusBasics, PortIsACanPortAndFinal) {
   static_assert(std::is_base_of_v<CanPort, Bus3::Port>);
   static_assert(std::is_final_v<Bus3::Port>);
   static_assert(std::is_trivially_copyable_v<CanFrame>);
+  // Owning heap memory needs a destructor that frees it: a trivially destructible bus
+  // owns none (its storage is all in the object).
+  static_assert(std::is_trivially_destructible_v<Bus3>);
+  static_assert(std::is_trivially_destructible_v<FakeBus<64, 1024, 4096, 64>>);
   LONGS_EQUAL(4, bus->port(0).filter_capacity());
 }
 

@@ -24,8 +24,9 @@
 //    writing; the state leaves bus-off when a "restarted" (or "back to error active")
 //    error frame is received. Recovery itself is the netdev's business
 //    (`ip link set can0 type can restart-ms 100`).
-// Cost: one system call per send()/receive() (receive: one per error frame skipped, at
-// most `max_error_frames_per_receive`); no allocation anywhere.
+// Cost: one system call per send()/receive() (receive: one more per error frame
+// consumed, at most `max_error_frames_per_receive` per call; after that many it returns
+// empty even if data frames follow, and the fd stays readable); no allocation anywhere.
 #pragma once
 
 #include <cstddef>
