@@ -9,10 +9,15 @@ target_link_libraries(formation-single PRIVATE formation_design CLI11::CLI11)
 # The SIL demo launcher (docs/simulator.md).
 add_executable(formation-demo formation_demo.cpp)
 target_link_libraries(formation-demo PRIVATE formation_sim CLI11::CLI11)
-target_compile_definitions(formation-demo PRIVATE FORMATION_TOOLS_DIR="${CMAKE_SOURCE_DIR}/host_sim/tools")
+target_compile_definitions(formation-demo PRIVATE FORMATION_TOOLS_DIR="${CMAKE_SOURCE_DIR}/host_sim/tools"
+  FORMATION_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # The world process (plants, sensors, actuators, SYNC master) and a stand-in vehicle.
 add_executable(formation-world formation_world.cpp)
 target_link_libraries(formation-world PRIVATE formation_sim formation_batch formation_core formation_hal_linux CLI11::CLI11)
 add_executable(formation-fake-vehicle formation_fake_vehicle.cpp)
 target_link_libraries(formation-fake-vehicle PRIVATE formation_scenario formation_core formation_hal_linux CLI11::CLI11)
+
+# The vehicle process: the node firmware on SocketCAN (docs/node.md).
+add_executable(formation-vehicle vehicle_main.cpp)
+target_link_libraries(formation-vehicle PRIVATE formation_vehicle CLI11::CLI11)

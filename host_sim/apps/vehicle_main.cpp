@@ -1,0 +1,262 @@
+// formation-vehicle: one vehicle's firmware (fnode::VehicleNode) as a Linux process on
+// SocketCAN (docs/node.md, "The vehicle process").
+//
+//   formation-vehicle [SCENARIO] [--scenario FILE] --id N [--bus IF] [--io-bus IF]
+//                     [--lockstep | --realtime] [options]
+//
+// Builds the node's static configuration from the scenario (the gain design runs here,
+// on the host, once), opens the formation bus and the io bus (sensor/actuator frames of
+// the simulator's world), and runs one node period per tick:
+//   lockstep: one period per new SYNC(k) from the world, once this vehicle's sensor frames
+//             of seq k mod 16 are in (bounded wait); tick = the SYNC tick;
+//   realtime: one period per timerfd expiry at the control rate; tick = the newest SYNC.
+// It ends cleanly (exit 0) on SIGTERM/SIGINT or when no SYNC came for --idle-timeout-ms
+// after the first one (the world finished). A scenario kill fault for this vehicle ends
+// it with SIGKILL at the kill tick, as a crash would; mute / drop / delay faults on the
+// formation bus are applied to what this vehicle transmits.
+//
+// Works on any SocketCAN interface (vcan0, can0). Exit status: 0 clean end, 2 bad command
+// line, 3 bad scenario or configuration (unknown id, a value the design or
+// NodeConfig::validate() rejects), 4 a CAN interface is missing or cannot be opened,
+// 5 a CAN socket or the timer failed while running.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "fixed/host_convert.hpp"
+#include "hal/linux/socketcan_port.hpp"
+#include "node/vehicle_node.hpp"
+#include "scenario/scenario.hpp"
+#include "vehicle/can_io.hpp"
+#include "vehicle/node_config_builder.hpp"
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kUsage = 2;
+constexpr int kBadConfig = 3;
+constexpr int kNoCan = 4;
+constexpr int kRuntime = 5;
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+vehicle::TxFaults tx_faults(const scenario::Scenario& s, int id) {
+  const double rate = s.sim.control_rate_hz;
+  auto ticks = [&](double t) { return static_cast<std::uint32_t>(std::llround(t * rate)); };
+  vehicle::TxFaults f;
+  for (const auto& x : s.faults) {
+    const bool mine = !x.vehicle || *x.vehicle == id;
+    const vehicle::TxFaults::Window w{ticks(x.from), ticks(x.to)};
+    switch (x.type) {
+      case scenario::FaultType::mute:
+        if (x.vehicle && *x.vehicle == id) f.mute.push_back(w);
+        break;
+      case scenario::FaultType::drop:
+        if (mine && x.bus == scenario::Bus::formation) f.drop.push_back({w, x.probability, x.seed});
+        break;
+      case scenario::FaultType::delay:
+        if (mine && x.bus == scenario::Bus::formation) {
+          f.delay.push_back({w, static_cast<std::uint32_t>(x.periods)});
+        }
+        break;
+      case scenario::FaultType::kill: break;  // handled by the main loop
+    }
+  }
+  return f;
+}
+
+std::string vehicle_name(std::uint8_t v) { return v == fnode::no_vehicle ? "none" : "V" + std::to_string(v); }
+
+bool open_port(hal::SocketCanPort& p, const std::string& ifname) {
+  const hal::CanStatus st = p.open(ifname.c_str());
+  if (st == hal::CanStatus::ok) return true;
+  std::cerr << "formation-vehicle: cannot open CAN interface '" << ifname << "': " << hal::to_string(st);
+  if (st == hal::CanStatus::no_device) {
+    std::cerr << " (no such CAN interface; create it, e.g. `ip link add dev " << ifname
+              << " type vcan && ip link set up " << ifname << "`, or run inside host_sim/tools/uml-run)";
+  } else if (p.last_errno() != 0) {
+    std::cerr << " (errno " << p.last_errno() << ")";
+  }
+  std::cerr << '\n';
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Formation vehicle process: the vehicle node firmware on Linux SocketCAN"};
+  std::string positional, file, bus, io_bus;
+  int id = 0;
+  bool lockstep = false, realtime = false, no_substitute = false, quiet = false;
+  int log_every = 0;
+  vehicle::TickOptions topt;
+  vehicle::NodeTiming timing;
+  app.add_option("scenario_file", positional, "scenario TOML file (same as --scenario)");
+  app.add_option("--scenario", file, "scenario TOML file");
+  app.add_option("--id", id, "this vehicle's id in the scenario (1..15)")->required();
+  app.add_option("--bus", bus, "formation bus interface (default: the scenario's bus.formation)");
+  app.add_option("--io-bus", io_bus, "sensor/actuator bus interface (default: the scenario's bus.io)");
+  auto* o_ls = app.add_flag("--lockstep", lockstep, "one period per world SYNC (default unless the scenario says realtime)");
+  app.add_flag("--realtime", realtime, "one period per timer expiry at the control rate")->excludes(o_ls);
+  app.add_option("--sensor-wait-ms", topt.sensor_wait_ms, "lockstep: wait for the sensor frames after SYNC")
+      ->capture_default_str();
+  app.add_option("--lead-wait-ms", topt.lead_wait_ms, "lockstep: then wait for the lead's state")->capture_default_str();
+  app.add_option("--idle-timeout-ms", topt.idle_timeout_ms, "end when no SYNC came this long (0: never)")
+      ->capture_default_str();
+  app.add_option("--start-timeout-ms", topt.start_timeout_ms, "end when no first SYNC came this long (0: never)")
+      ->capture_default_str();
+  app.add_option("--lead-timeout", timing.lead_timeout_ticks, "periods without the lead's state before it is lost")
+      ->capture_default_str();
+  app.add_option("--hold", timing.hold_ticks, "periods the lost lead's last deviation is held")->capture_default_str();
+  app.add_option("--blend", timing.blend_ticks, "periods every lead-source switch is ramped over")->capture_default_str();
+  app.add_flag("--no-substitute", no_substitute, "do not replace a lost lead by its own lead");
+  app.add_option("--log-every", log_every, "print the node's state every N periods (0: never)")->capture_default_str();
+  app.add_flag("-q,--quiet", quiet, "no start and end lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kOk : kUsage;
+  }
+  if (file.empty()) file = positional;
+  if (file.empty()) {
+    std::cerr << "formation-vehicle: no scenario file (give it as the first argument or with --scenario)\n";
+    return kUsage;
+  }
+  timing.substitute_lead_lead = !no_substitute;
+
+  // ---- configuration (everything that can be wrong with it fails here, before any I/O)
+  scenario::Scenario s;
+  fnode::NodeConfig cfg;
+  try {
+    s = scenario::load_file(file);
+    if (!s.index_of(id)) {
+      std::cerr << "formation-vehicle: no vehicle with id " << id << " in " << file << '\n';
+      return kBadConfig;
+    }
+    cfg = vehicle::make_node_config(s, id, timing);
+  } catch (const scenario::ScenarioError& e) {
+    std::cerr << e.what() << '\n';
+    return kBadConfig;
+  } catch (const std::exception& e) {
+    std::cerr << "formation-vehicle: " << file << ": vehicle " << id << ": " << e.what() << '\n';
+    return kBadConfig;
+  }
+  const bool rt = realtime || (!lockstep && s.sim.mode == scenario::Mode::realtime);
+  if (bus.empty()) bus = s.bus.formation;
+  if (io_bus.empty()) io_bus = s.bus.io;
+  if (rt) cfg.check_frame_age = true;  // the tick follows the world's SYNC in real time too
+  const auto& me = s.vehicles[*s.index_of(id)];
+  std::optional<std::uint32_t> kill_tick;
+  if (auto kt = s.kill_time(id)) kill_tick = static_cast<std::uint32_t>(std::llround(*kt * s.sim.control_rate_hz));
+
+  // ---- CAN
+  hal::SocketCanPort fsock, iosock;
+  if (!open_port(fsock, bus)) return kNoCan;
+  const bool one_bus = io_bus == bus;
+  if (!one_bus && !open_port(iosock, io_bus)) return kNoCan;
+  hal::SocketCanPort& io = one_bus ? fsock : iosock;
+
+  const auto vid = static_cast<std::uint8_t>(id);
+  vehicle::CanSensor sensor(vid, fx::host::to_pos(me.initial.x), fx::host::to_pos(me.initial.y));
+  vehicle::CanActuator actuator(vid, io);
+  vehicle::FormationPort port(fsock, tx_faults(s, id), vid);
+  vehicle::FrameRouter router(fsock, io, vid, port, sensor);
+  fnode::VehicleNode node(cfg, port, sensor, actuator);
+  if (node.config_error() != fnode::NodeConfigError::ok) {  // validated above; a guard
+    std::cerr << "formation-vehicle: node configuration invalid: " << fnode::to_string(node.config_error()) << '\n';
+    return kBadConfig;
+  }
+
+  topt.period_us = static_cast<std::uint32_t>(std::lround(1e6 * s.sim.tu_seconds / s.sim.control_rate_hz));
+  topt.lead = cfg.lead;
+  vehicle::LockstepTick ls(router, port, sensor, topt, g_stop);
+  vehicle::RealtimeTick rtick(router, sensor, topt, g_stop);
+  if (rt && !rtick.start()) {
+    std::cerr << "formation-vehicle: cannot start the period timer\n";
+    return kRuntime;
+  }
+  hal::PeriodTick& ticks = rt ? static_cast<hal::PeriodTick&>(rtick) : static_cast<hal::PeriodTick&>(ls);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+
+  if (!quiet) {
+    std::printf("formation-vehicle: V%d (lead %s, lead's lead %s), %s%s, %s on %s%s, %u Hz\n", id,
+                vehicle_name(cfg.lead).c_str(), vehicle_name(cfg.lead_lead).c_str(), scenario::to_string(s.law.type),
+                cfg.controller.law == fc::Law::RateFree ? "" : (std::string(" case ") + std::to_string(s.law.gain_case)).c_str(),
+                rt ? "realtime" : "lockstep", bus.c_str(), one_bus ? "" : (" + " + io_bus).c_str(),
+                cfg.controller.rate_hz);
+    std::fflush(stdout);
+  }
+
+  // ---- the period loop
+  std::uint32_t periods = 0, busy_retries = 0;
+  proto::Mode last_mode = proto::Mode::init;
+  hal::Tick t;
+  int rc = kOk;
+  for (;;) {
+    const hal::TickStatus st = ticks.wait(t);
+    if (st == hal::TickStatus::stopped) break;
+    if (st == hal::TickStatus::error) {
+      std::cerr << "formation-vehicle: tick source failed: " << (rt ? rtick.stop_reason() : ls.stop_reason()) << '\n';
+      rc = kRuntime;
+      break;
+    }
+    if (st != hal::TickStatus::new_period) continue;
+    if (kill_tick && t.number >= *kill_tick) {
+      std::printf("formation-vehicle: V%d killed by the scenario at tick %u\n", id, t.number);
+      std::fflush(stdout);
+      std::raise(SIGKILL);
+    }
+    port.begin_period(t.number);
+    const fnode::StepReport& rep = node.step(t);
+    hal::ActuatorStatus a = rep.actuator;
+    for (int i = 0; i < 200 && a == hal::ActuatorStatus::busy; ++i) {  // "retry in the same period"
+      ++busy_retries;
+      usleep(50);
+      a = actuator.command(rep.command);
+    }
+    ++periods;
+    if (rep.mode != last_mode && !quiet) {
+      std::printf("formation-vehicle: V%d tick %u: mode %d -> %d, lead source %s, faults 0x%02x\n", id, t.number,
+                  static_cast<int>(last_mode), static_cast<int>(rep.mode), fnode::to_string(rep.source), rep.faults);
+      std::fflush(stdout);
+      last_mode = rep.mode;
+    }
+    if (log_every > 0 && periods % static_cast<std::uint32_t>(log_every) == 0) {
+      std::printf("V%d tick %u mode %d src %s vdot %.4f omega %.4f lead_dev (%.4f, %.4f) faults 0x%02x\n", id, t.number,
+                  static_cast<int>(rep.mode), fnode::to_string(rep.source), fx::host::to_double(rep.command.v_dot),
+                  fx::host::to_double(rep.command.omega), fx::host::to_double(rep.lead_dev.dx),
+                  fx::host::to_double(rep.lead_dev.dy), rep.faults);
+      std::fflush(stdout);
+    }
+  }
+  if (!quiet) {
+    const auto& c = node.counters();
+    const auto& r = node.rejects();
+    std::printf("formation-vehicle: V%d stopped (%s) after %u periods, last tick %u, mode %d; rx %u used %u ignored %u, "
+                "rejected: length %u id %u range %u sequence %u spoof %u stale %u; tx %u (failed %u, muted %u, dropped %u, "
+                "delayed %u); actuator frames %u, busy retries %u; lockstep waits: sensor expired %u, lead expired %u, "
+                "total %.3f s\n",
+                id, rt ? rtick.stop_reason() : ls.stop_reason(), periods, t.number, static_cast<int>(node.mode()),
+                c.rx_frames, c.used, c.ignored, r.total(proto::Reject::wrong_length), r.total(proto::Reject::unknown_id),
+                r.total(proto::Reject::out_of_range), r.total(proto::Reject::sequence), r.total(proto::Reject::spoof),
+                r.total(proto::Reject::stale), c.tx_frames, c.tx_failures, port.tx_muted(), port.tx_dropped(),
+                port.tx_delayed(), actuator.sent(), busy_retries, ls.sensor_waits_expired(), ls.lead_waits_expired(),
+                static_cast<double>(ls.input_wait_us()) * 1e-6);
+  }
+  return rc;
+}

@@ -1,0 +1,374 @@
+// The vehicle process's CAN plumbing: see can_io.hpp.
+#include "vehicle/can_io.hpp"
+
+#include <poll.h>
+
+#include <algorithm>
+
+namespace vehicle {
+
+namespace {
+
+constexpr std::uint8_t seq_of(std::uint32_t tick) noexcept {
+  return static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u));
+}
+
+/// a is after b on the 32-bit tick circle.
+constexpr bool after(std::uint32_t a, std::uint32_t b) noexcept { return static_cast<std::int32_t>(a - b) > 0; }
+
+}  // namespace
+
+// ---------------------------------------------------------------- CanSensor
+
+CanSensor::CanSensor(std::uint8_t id, fx::Pos hint_x, fx::Pos hint_y) noexcept
+    : id_(id), hint_x_(hint_x), hint_y_(hint_y) {}
+
+void CanSensor::on_frame(const hal::CanFrame& f) noexcept {
+  const proto::ParsedId p = proto::parse_id(f.id, f.extended);
+  if (!p.ok() || p.node != id_) return;
+  if (p.kind == proto::Kind::sensor_pos) {
+    proto::SensorPos m;
+    if (proto::decode(f, m) == proto::DecodeStatus::ok) {
+      pos_ = m;
+      new_pos_ = true;
+    } else {
+      ++rejected_;
+    }
+  } else if (p.kind == proto::Kind::sensor_vel) {
+    proto::SensorVel m;
+    if (proto::decode(f, m) == proto::DecodeStatus::ok) {
+      vel_ = m;
+      new_vel_ = true;
+    } else {
+      ++rejected_;
+    }
+  }
+}
+
+bool CanSensor::has(std::uint32_t tick) const noexcept {
+  return pos_ && vel_ && pos_->seq == seq_of(tick) && vel_->seq == seq_of(tick);
+}
+
+void CanSensor::bind(std::uint32_t tick, std::uint64_t now_us, bool exact) noexcept {
+  if (!pos_ || !vel_ || pos_->seq != vel_->seq) return;
+  if (exact ? pos_->seq != seq_of(tick) : !(new_pos_ && new_vel_)) return;
+  new_pos_ = new_vel_ = false;
+  sample_.x = proto::unwrap_position(pos_->x, hint_x_);
+  sample_.y = proto::unwrap_position(pos_->y, hint_y_);
+  hint_x_ = sample_.x;
+  hint_y_ = sample_.y;
+  sample_.velocity_valid = vel_->valid;
+  sample_.vx = vel_->valid ? vel_->vx : fx::Vel{};
+  sample_.vy = vel_->valid ? vel_->vy : fx::Vel{};
+  sample_.tick = tick;
+  sample_.timestamp_us = now_us;
+  have_ = true;
+  fresh_ = true;
+}
+
+hal::SensorStatus CanSensor::read(hal::PositionSample& out) noexcept {
+  if (!have_) return hal::SensorStatus::no_data;
+  out = sample_;
+  if (fresh_) {
+    fresh_ = false;
+    return hal::SensorStatus::ok;
+  }
+  return hal::SensorStatus::stale;
+}
+
+// ---------------------------------------------------------------- CanActuator
+
+hal::ActuatorStatus CanActuator::command(const hal::ActuatorCommand& cmd) noexcept {
+  proto::Actuator a;
+  a.vehicle = id_;
+  a.seq = seq_of(cmd.tick);
+  switch (cmd.mode) {
+    case hal::ActuatorCommand::Mode::accel_rate:
+      a.mode = proto::ActuatorMode::accel_rate;
+      a.vdot = cmd.v_dot;
+      break;
+    case hal::ActuatorCommand::Mode::speed_rate:
+      a.mode = proto::ActuatorMode::speed_rate;
+      a.vdot = cmd.v;
+      break;
+  }
+  a.omega = cmd.omega;
+  const proto::EncodeResult r = proto::encode(a);
+  if (!r.ok()) return hal::ActuatorStatus::unsupported;
+  switch (io_.send(r.frame)) {
+    case hal::CanStatus::ok:
+      ++sent_;
+      return r.clamped != 0 ? hal::ActuatorStatus::saturated : hal::ActuatorStatus::ok;
+    case hal::CanStatus::tx_full: return hal::ActuatorStatus::busy;
+    case hal::CanStatus::not_ready:
+    case hal::CanStatus::bus_off: return hal::ActuatorStatus::not_ready;
+    default: return hal::ActuatorStatus::fault;
+  }
+}
+
+// ---------------------------------------------------------------- FormationPort
+
+FormationPort::FormationPort(hal::SocketCanPort& sock, TxFaults faults, std::uint8_t id)
+    : sock_(sock), faults_(std::move(faults)) {
+  for (const auto& d : faults_.drop) drop_rng_.emplace_back(d.seed * 0x9E3779B97F4A7C15ull + id);
+  last_state_seq_.fill(0xFF);
+}
+
+void FormationPort::push(const hal::CanFrame& f) noexcept {
+  if (!filters_.empty() && !hal::matches_any(filters_, f)) return;
+  const proto::ParsedId p = proto::parse_id(f.id, f.extended);
+  if (p.ok() && p.kind == proto::Kind::state_dev && f.len == proto::frame_length(p.kind)) {
+    last_state_seq_[p.node] = static_cast<std::uint8_t>(proto::bits::get_u(proto::bits::load_le(f.data, f.len), 60, 4));
+  }
+  if (rx_.size() >= capacity) {
+    overrun_pending_ = true;
+    ++rx_lost_;
+    return;
+  }
+  rx_.push_back(f);
+}
+
+void FormationPort::mark_overrun(std::uint32_t lost) noexcept {
+  overrun_pending_ = true;
+  rx_lost_ += lost;
+}
+
+void FormationPort::begin_period(std::uint32_t tick) noexcept {
+  tick_ = tick;
+  while (!held_.empty() && !after(held_.front().first, tick)) {
+    (void)sock_.send(held_.front().second);
+    held_.pop_front();
+  }
+}
+
+bool FormationPort::has_state_for(std::uint8_t node, std::uint32_t tick) const noexcept {
+  if (node >= last_state_seq_.size() || last_state_seq_[node] == 0xFF) return false;
+  const std::uint32_t age = (tick - last_state_seq_[node]) & (proto::seq_modulus - 1u);
+  return age <= 1u;  // the state of tick - 1, or the lead is ahead and sent tick's already
+}
+
+hal::CanStatus FormationPort::send(const hal::CanFrame& frame) noexcept {
+  for (const auto& w : faults_.mute) {
+    if (in(w, tick_)) {
+      ++muted_;
+      return hal::CanStatus::ok;  // a transmitter that fails silently
+    }
+  }
+  for (std::size_t i = 0; i < faults_.drop.size(); ++i) {
+    const auto& d = faults_.drop[i];
+    if (in(d.w, tick_) && std::uniform_real_distribution<double>(0, 1)(drop_rng_[i]) < d.p) {
+      ++dropped_;
+      return hal::CanStatus::ok;
+    }
+  }
+  for (const auto& d : faults_.delay) {
+    if (in(d.w, tick_)) {
+      held_.emplace_back(tick_ + d.periods, frame);
+      ++delayed_;
+      return hal::CanStatus::ok;
+    }
+  }
+  return sock_.send(frame);
+}
+
+hal::CanStatus FormationPort::receive(hal::CanFrame& out) noexcept {
+  if (overrun_pending_) {
+    overrun_pending_ = false;
+    return hal::CanStatus::overrun;
+  }
+  if (rx_.empty()) return hal::CanStatus::empty;
+  out = rx_.front();
+  rx_.pop_front();
+  return hal::CanStatus::ok;
+}
+
+hal::CanStatus FormationPort::set_filters(std::span<const hal::CanFilter> filters) noexcept {
+  if (filters.size() > hal::SocketCanPort::max_filters) return hal::CanStatus::too_many_filters;
+  filters_.assign(filters.begin(), filters.end());
+  return hal::CanStatus::ok;
+}
+
+hal::CanCounters FormationPort::counters() const noexcept {
+  hal::CanCounters c = sock_.counters();
+  c.rx_lost += rx_lost_;
+  return c;
+}
+
+// ---------------------------------------------------------------- FrameRouter
+
+FrameRouter::FrameRouter(hal::SocketCanPort& formation, hal::SocketCanPort& io, std::uint8_t id, FormationPort& port,
+                         CanSensor& sensor) noexcept
+    : formation_(formation), io_(io), id_(id), port_(port), sensor_(sensor) {}
+
+bool FrameRouter::pump_one(hal::SocketCanPort& sock, bool is_formation, bool is_io) noexcept {
+  for (;;) {
+    hal::CanFrame f;
+    const hal::CanStatus st = sock.receive(f);
+    if (st == hal::CanStatus::empty) return true;
+    if (st == hal::CanStatus::overrun) {
+      if (is_formation) port_.mark_overrun(1);
+      continue;
+    }
+    if (st != hal::CanStatus::ok) return false;
+    const proto::ParsedId p = proto::parse_id(f.id, f.extended);
+    if (is_formation && p.ok() && p.kind == proto::Kind::sync) {
+      proto::Sync m;
+      if (proto::decode(f, m) == proto::DecodeStatus::ok) {
+        ++sync_.frames;
+        if (!sync_.newest || after(m.tick, *sync_.newest)) {
+          sync_.newest = m.tick;
+          sync_.last_us = clock_.now_us();
+        }
+        continue;
+      }
+      ++sync_.rejected;  // the node counts the reason
+    } else if (is_io && p.ok() && p.node == id_ &&
+               (p.kind == proto::Kind::sensor_pos || p.kind == proto::Kind::sensor_vel)) {
+      sensor_.on_frame(f);
+      continue;
+    }
+    if (is_formation) port_.push(f);
+  }
+}
+
+bool FrameRouter::pump() noexcept {
+  const bool one_bus = &formation_ == &io_;
+  if (!pump_one(formation_, true, one_bus)) return false;
+  if (!one_bus && !pump_one(io_, false, true)) return false;
+  return true;
+}
+
+std::vector<int> FrameRouter::fds() const {
+  std::vector<int> v{formation_.fd()};
+  if (&formation_ != &io_) v.push_back(io_.fd());
+  return v;
+}
+
+void FrameRouter::wait_readable(int timeout_ms) const {
+  std::vector<pollfd> p;
+  for (int fd : fds()) p.push_back(pollfd{fd, POLLIN, 0});
+  (void)::poll(p.data(), p.size(), timeout_ms);
+}
+
+// ---------------------------------------------------------------- LockstepTick
+
+LockstepTick::LockstepTick(FrameRouter& r, FormationPort& port, CanSensor& sensor, const TickOptions& o,
+                           const std::atomic<bool>& stop) noexcept
+    : router_(r), port_(port), sensor_(sensor), opt_(o), stop_(stop) {
+  start_us_ = clock_.now_us();
+}
+
+hal::TickStatus LockstepTick::poll(hal::Tick& out) noexcept {
+  if (!router_.pump()) {
+    reason_ = "CAN socket error";
+    return hal::TickStatus::error;
+  }
+  const std::uint64_t now = clock_.now_us();
+  const SyncState& sy = router_.sync();
+  if (sy.newest && (!last_ || after(*sy.newest, *last_)) && (!pending_ || *pending_ != *sy.newest)) {
+    pending_ = sy.newest;
+    pending_since_us_ = now;
+  }
+  if (!pending_) return hal::TickStatus::not_yet;
+  const std::uint32_t k = *pending_;
+  const auto waited_ms = static_cast<std::int64_t>((now - pending_since_us_) / 1000u);
+  if (!sensor_.has(k) && waited_ms < opt_.sensor_wait_ms) return hal::TickStatus::not_yet;
+  if (opt_.lead != 0) {
+    // With two buses the lead's STATE_DEV(k-1) may trail the world's SYNC(k): wait for
+    // it boundedly (counted from SYNC), but only while the lead is known to be talking.
+    const bool here = port_.has_state_for(opt_.lead, k);
+    if (!here && lead_seen_ && waited_ms < opt_.lead_wait_ms) return hal::TickStatus::not_yet;
+    if (!here && lead_seen_) ++lead_expired_;
+    lead_seen_ = here;
+  }
+  if (!sensor_.has(k)) ++sensor_expired_;
+  wait_us_ += now - pending_since_us_;
+  sensor_.bind(k, now, true);
+  out.number = k;
+  out.start_us = static_cast<std::uint64_t>(k) * opt_.period_us;
+  out.missed = last_ ? k - *last_ - 1u : 0u;
+  last_ = k;
+  pending_.reset();
+  return hal::TickStatus::new_period;
+}
+
+hal::TickStatus LockstepTick::wait(hal::Tick& out) noexcept {
+  for (;;) {
+    if (stop_.load()) {
+      reason_ = "signal";
+      return hal::TickStatus::stopped;
+    }
+    const hal::TickStatus st = poll(out);
+    if (st != hal::TickStatus::not_yet) return st;
+    const std::uint64_t now = clock_.now_us();
+    const SyncState& sy = router_.sync();
+    if (sy.newest && opt_.idle_timeout_ms > 0 && now - sy.last_us > static_cast<std::uint64_t>(opt_.idle_timeout_ms) * 1000u) {
+      reason_ = "no SYNC within the idle timeout (the world ended)";
+      return hal::TickStatus::stopped;
+    }
+    if (!sy.newest && opt_.start_timeout_ms > 0 && now - start_us_ > static_cast<std::uint64_t>(opt_.start_timeout_ms) * 1000u) {
+      reason_ = "no SYNC within the start timeout";
+      return hal::TickStatus::stopped;
+    }
+    // Sleep until a frame arrives (any frame may complete the inputs) or the bounded
+    // wait for the pending period ends; never spin (UML makes every wake-up expensive).
+    int timeout_ms = 200;
+    if (pending_) {
+      const auto waited = static_cast<int>((now - pending_since_us_) / 1000u);
+      timeout_ms = std::max(1, (sensor_.has(*pending_) ? opt_.lead_wait_ms : opt_.sensor_wait_ms) - waited);
+    }
+    router_.wait_readable(timeout_ms);
+  }
+}
+
+// ---------------------------------------------------------------- RealtimeTick
+
+RealtimeTick::RealtimeTick(FrameRouter& r, CanSensor& sensor, const TickOptions& o, const std::atomic<bool>& stop) noexcept
+    : router_(r), sensor_(sensor), opt_(o), stop_(stop) {}
+
+hal::TickStatus RealtimeTick::poll(hal::Tick& out) noexcept {
+  if (!router_.pump()) {
+    reason_ = "CAN socket error";
+    return hal::TickStatus::error;
+  }
+  hal::Tick t;
+  const hal::TickStatus st = timer_.poll(t);
+  if (st != hal::TickStatus::new_period) return st;
+  const SyncState& sy = router_.sync();
+  std::uint32_t n = 0;
+  if (sy.newest && (!sync_seen_ || *sync_seen_ != *sy.newest)) {
+    n = *sy.newest;  // the formation's time
+    sync_seen_ = sy.newest;
+  } else {
+    n = number_ ? *number_ + 1u + t.missed : t.number;
+  }
+  sensor_.bind(n, clock_.now_us(), false);
+  out.number = n;
+  out.start_us = clock_.now_us();
+  out.missed = t.missed;
+  number_ = n;
+  return hal::TickStatus::new_period;
+}
+
+hal::TickStatus RealtimeTick::wait(hal::Tick& out) noexcept {
+  for (;;) {
+    if (stop_.load()) {
+      reason_ = "signal";
+      return hal::TickStatus::stopped;
+    }
+    const hal::TickStatus st = poll(out);
+    if (st != hal::TickStatus::not_yet) return st;
+    const SyncState& sy = router_.sync();
+    if (sy.newest && opt_.idle_timeout_ms > 0 &&
+        clock_.now_us() - sy.last_us > static_cast<std::uint64_t>(opt_.idle_timeout_ms) * 1000u) {
+      reason_ = "no SYNC within the idle timeout (the world ended)";
+      return hal::TickStatus::stopped;
+    }
+    std::vector<pollfd> p;
+    for (int fd : router_.fds()) p.push_back(pollfd{fd, POLLIN, 0});
+    p.push_back(pollfd{timer_.fd(), POLLIN, 0});
+    (void)::poll(p.data(), p.size(), 200);
+  }
+}
+
+}  // namespace vehicle
