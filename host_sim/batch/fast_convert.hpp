@@ -33,7 +33,7 @@ template <int F>
 [[nodiscard]] inline fx::Pos to_pos(double v) noexcept {
   if (std::isnan(v)) return fx::Pos{};
   const double scaled = std::nearbyint(v * static_cast<double>(std::uint64_t{1} << fx::Pos::frac_bits));
-  if (scaled >= 9.2233720368547748e18) return fx::Pos::from_raw(INT64_MAX);
+  if (scaled >= 0x1p63) return fx::Pos::from_raw(INT64_MAX);  // as host_convert (2^63 exactly)
   if (scaled <= -9.2233720368547758e18) return fx::Pos::from_raw(INT64_MIN);
   return fx::Pos::from_raw(static_cast<std::int64_t>(scaled));
 }

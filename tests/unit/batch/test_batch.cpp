@@ -115,6 +115,13 @@ TEST(BatchWorld, FastConversionsEqualHostConvert) {
     CHECK(fx::host::to_double(q) == batch::fast::to_double(q));
   }
   CHECK(batch::fast::to_pos(1e300).raw == fx::host::to_pos(1e300).raw);
+  // The saturation thresholds: 2^63 - 1024 is representable, 2^63 is not (in DU: / 2^32).
+  for (const double e : {0x1p31, 0x1p31 - 0x1p-22, -0x1p31, -0x1p31 + 0x1p-22, 0x1p31 - 0x1p-21}) {
+    CHECK(batch::fast::to_pos(e).raw == fx::host::to_pos(e).raw);
+  }
+  for (const double e : {32768.0, 32767.99998, -32768.0, -32768.00002, 32767.999992370605}) {
+    LONGS_EQUAL(fx::host::to_q<16>(e).raw, batch::fast::to_q<16>(e).raw);
+  }
   LONGS_EQUAL(fx::host::to_q<16>(-1e300).raw, batch::fast::to_q<16>(-1e300).raw);
   LONGS_EQUAL(0, batch::fast::to_q<16>(std::nan("")).raw);
 }
