@@ -6,9 +6,12 @@
 # 64-bit division (a slow library call on Cortex-M). ALLOW exempts names (used for
 # whole images, see docs/target.md). With EXPECT the verdict is inverted: pass iff the
 # forbidden names found includes every name in EXPECT (the negative test of this check).
-# With OBJDUMP the files are also disassembled and any FPU instruction (v* mnemonic:
-# the core has no floating point, so on the Cortex-M4F none may appear either) is
-# reported as "fpu:<mnemonic>".
+# With OBJDUMP the files are also disassembled and any floating-point arithmetic or
+# conversion instruction (a v* mnemonic with an .f16/.f32/.f64 type, or vcvt*) is
+# reported as "fpu:<mnemonic>": the core has no floating point, and on the Cortex-M4F a
+# float operation is an instruction, not a library call. Moves through FPU registers
+# (vmov, vldr, vstr, vpush, vpop without a float type) are not floating point: GCC uses
+# d registers as 64-bit scratch for integer data in hard-float builds.
 cmake_minimum_required(VERSION 3.25)
 set(_forbidden
   "malloc" "free" "calloc" "realloc" "memalign" "aligned_alloc" "posix_memalign"
@@ -57,7 +60,7 @@ foreach(f ${_files})
       message(FATAL_ERROR "symbol check: ${OBJDUMP} failed on ${f}: ${_err}")
     endif()
     # "   8:\tee20 0a20 \tvmul.f32\ts0, s0, s1"
-    string(REGEX MATCHALL "\n[ 0-9a-f]+:\t[0-9a-f ]+\t(v[a-z0-9.]+)[^\n]*" _fpu "${_dis}")
+    string(REGEX MATCHALL "\n[ 0-9a-f]+:\t[0-9a-f ]+\t(v[a-z]+\\.f(16|32|64)[a-z0-9.]*|vcvt[a-z0-9.]*)[^\n]*" _fpu "${_dis}")
     foreach(insn ${_fpu})
       string(REGEX REPLACE ".*\t(v[a-z0-9.]+).*" "\\1" _mn "${insn}")
       string(STRIP "${insn}" _shown)

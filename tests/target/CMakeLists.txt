@@ -15,7 +15,7 @@ include(ExternalProject)
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
 # One generated source and one image per group (golden_groups.hpp lists them).
-set(FORMATION_GOLDEN_GROUPS fixed control)
+set(FORMATION_GOLDEN_GROUPS fixed control node)
 set(_gen_bin ${CMAKE_CURRENT_BINARY_DIR}/golden_host)
 set(_gen_exe ${_gen_bin}/formation_golden_gen)
 set(_golden_outputs "")
@@ -48,7 +48,7 @@ foreach(group ${FORMATION_GOLDEN_GROUPS})
   string(TOUPPER ${group} _G)
   formation_add_target_test(NAME golden_${group}
     SOURCES images/golden_main.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_${group}.cpp
-    LIBS formation_core RUNS 2)
+    LIBS formation_core formation_hal_fake RUNS 2)
   target_include_directories(golden_${group} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(golden_${group} PRIVATE GOLDEN_GROUP_${_G}=1)
   add_dependencies(golden_${group} golden_host)
@@ -57,7 +57,7 @@ endforeach()
 # Bare instruction counts of the hot calls (docs/performance.md), on the recorded inputs.
 formation_add_target_test(NAME perf
   SOURCES images/perf_main.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_control.cpp
-  LIBS formation_core RUNS 2)
+  LIBS formation_core formation_hal_fake RUNS 2)
 target_include_directories(perf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(perf golden_host)
 

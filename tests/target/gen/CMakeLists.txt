@@ -20,6 +20,10 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
     add_library(formation_hal_api INTERFACE)
     target_include_directories(formation_hal_api INTERFACE ${FORMATION_ROOT}/hal/include)
   endif()
+  # The node golden op runs the vehicles on the header-only fake CAN bus.
+  add_library(formation_hal_fake INTERFACE)
+  target_include_directories(formation_hal_fake INTERFACE ${FORMATION_ROOT}/hal/fake/include)
+  target_link_libraries(formation_hal_fake INTERFACE formation_hal_api)
   set(_golden_standalone TRUE)
 else()
   set(FORMATION_ROOT ${CMAKE_SOURCE_DIR})
@@ -30,12 +34,12 @@ endif()
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
 # One generated source and one image per group (golden_groups.hpp lists them).
-set(FORMATION_GOLDEN_GROUPS fixed control)
+set(FORMATION_GOLDEN_GROUPS fixed control node)
 
 add_executable(formation_golden_gen gen_golden.cpp)
 target_include_directories(formation_golden_gen PRIVATE ${FORMATION_ROOT}/tests/target ${CMAKE_CURRENT_SOURCE_DIR}
   ${FORMATION_ROOT}/host_sim)
-target_link_libraries(formation_golden_gen PRIVATE formation_core formation_host_warnings)
+target_link_libraries(formation_golden_gen PRIVATE formation_core formation_hal_fake formation_host_warnings)
 
 if(_golden_standalone)
   return()
@@ -64,6 +68,6 @@ target_include_directories(golden_host_check PRIVATE ${FORMATION_ROOT}/tests/tar
 if("control" IN_LIST FORMATION_GOLDEN_GROUPS)
   target_compile_definitions(golden_host_check PRIVATE GOLDEN_HAS_CONTROL=1)
 endif()
-target_link_libraries(golden_host_check PRIVATE formation_core formation_firmware_flags)
+target_link_libraries(golden_host_check PRIVATE formation_core formation_hal_fake formation_firmware_flags)
 add_test(NAME golden_host_check COMMAND golden_host_check)
 set_tests_properties(golden_host_check PROPERTIES LABELS "unit;golden")

@@ -75,9 +75,16 @@ struct ClosedLoop {
   }
 };
 
+/// Consecutive ticks 0, 1, 2, ... (ops that carry their own plant, e.g. the node chain).
+inline bool tick_driver(std::uint32_t k, const Word*, Word* in, std::mt19937_64&) {
+  in[0] = static_cast<Word>(k);
+  return true;
+}
+
 /// The driver for a sequence op, or nullptr for random inputs from its domains.
 inline Driver driver_for(const char* name) {
   if (std::strstr(name, "closed loop") != nullptr) return &ClosedLoop::drive;
+  if (std::strstr(name, "VehicleNode chain") != nullptr) return &tick_driver;
   return nullptr;
 }
 

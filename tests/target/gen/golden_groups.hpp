@@ -8,6 +8,7 @@
 #include "golden/golden.hpp"
 #include "golden/ops_control.hpp"
 #include "golden/ops_fixed.hpp"
+#include "golden/ops_node.hpp"
 #include "golden_drivers.hpp"
 
 namespace golden::gen {
@@ -15,6 +16,7 @@ namespace golden::gen {
 inline const Group* find_group(const std::string& name) {
   if (name == "fixed") return &kFixedGroup;
   if (name == "control") return &kControlGroup;
+  if (name == "node") return &kNodeGroup;
   return nullptr;
 }
 

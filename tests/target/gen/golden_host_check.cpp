@@ -14,6 +14,7 @@
 #include "golden/run.hpp"
 #if defined(GOLDEN_HAS_CONTROL)
 #include "golden/ops_control.hpp"
+#include "golden/ops_node.hpp"
 #endif
 
 namespace {
@@ -63,10 +64,13 @@ int main() {
 #if defined(GOLDEN_HAS_CONTROL)
   failures += golden::run_group<HostPlatform>(golden::kControlGroup, golden::generated::kControlSets,
                                               golden::generated::kControlSetCount, &checked);
+  failures += golden::run_group<HostPlatform>(golden::kNodeGroup, golden::generated::kNodeSets,
+                                              golden::generated::kNodeSetCount, &checked);
 #endif
   failures += degenerate_sets(kFixedSets, kFixedSetCount);
 #if defined(GOLDEN_HAS_CONTROL)
   failures += degenerate_sets(golden::generated::kControlSets, golden::generated::kControlSetCount);
+  failures += degenerate_sets(golden::generated::kNodeSets, golden::generated::kNodeSetCount);
 #endif
   const bool caught = golden::corruption_detected<HostPlatform>(golden::kFixedGroup, kFixedSets, kFixedSetCount);
   std::printf("golden self-test: corruption %s\n", caught ? "detected" : "NOT DETECTED");

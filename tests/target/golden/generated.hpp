@@ -11,4 +11,6 @@ extern const Set kFixedSets[];
 extern const std::size_t kFixedSetCount;
 extern const Set kControlSets[];
 extern const std::size_t kControlSetCount;
+extern const Set kNodeSets[];
+extern const std::size_t kNodeSetCount;
 }  // namespace golden::generated

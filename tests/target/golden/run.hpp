@@ -75,15 +75,16 @@ std::uint32_t run_group(const Group& g, const Set* sets, std::size_t n_sets, std
   return failures;
 }
 
-/// The checker's own negative test: a copy of the first vector of the first pure set
-/// with one output bit flipped must be reported as a mismatch. Returns true if it was.
+/// The checker's own negative test: a copy of the first vector of the group's first op
+/// (pure, else sequence: replayed from reset) with one output bit flipped must be
+/// reported as a mismatch. Returns true if it was.
 template <class Platform>
 bool corruption_detected(const Group& g, const Set* sets, std::size_t n_sets) noexcept {
-  if (g.n_pure == 0 || n_sets == 0) return false;
-  const PureOp& op = g.pure[0];
+  const char* name = g.n_pure != 0 ? g.pure[0].name : (g.n_seq != 0 ? g.seq[0].name : nullptr);
+  if (name == nullptr) return false;
   const Set* set = nullptr;
   for (std::size_t s = 0; s < n_sets; ++s) {
-    if (same_name(sets[s].name, op.name)) set = &sets[s];
+    if (same_name(sets[s].name, name)) set = &sets[s];
   }
   if (set == nullptr || set->count == 0) return false;
   Word copy[2 * kMaxWords] = {};
@@ -92,7 +93,7 @@ bool corruption_detected(const Group& g, const Set* sets, std::size_t n_sets) no
   copy[set->n_in] ^= 1;  // flip the lowest bit of the first output word
   const Set bad{set->name, set->n_in, set->n_out, 1, copy};
   Platform::write("golden self-test (one output bit flipped on purpose): ");
-  const SetResult r = check_set<Platform>(op, bad);
+  const SetResult r = g.n_pure != 0 ? check_set<Platform>(g.pure[0], bad) : check_set<Platform>(g.seq[0], bad);
   return r.mismatches == 1;
 }
 

@@ -15,6 +15,9 @@
 #if defined(GOLDEN_GROUP_CONTROL)
 #include "golden/ops_control.hpp"
 #endif
+#if defined(GOLDEN_GROUP_NODE)
+#include "golden/ops_node.hpp"
+#endif
 
 namespace {
 
@@ -56,8 +59,12 @@ int main() {
   const golden::Group& group = golden::kControlGroup;
   const golden::Set* sets = golden::generated::kControlSets;
   const std::size_t n_sets = golden::generated::kControlSetCount;
+#elif defined(GOLDEN_GROUP_NODE)
+  const golden::Group& group = golden::kNodeGroup;
+  const golden::Set* sets = golden::generated::kNodeSets;
+  const std::size_t n_sets = golden::generated::kNodeSetCount;
 #else
-#error "define GOLDEN_GROUP_FIXED or GOLDEN_GROUP_CONTROL"
+#error "define GOLDEN_GROUP_FIXED, GOLDEN_GROUP_CONTROL or GOLDEN_GROUP_NODE"
 #endif
   std::uint32_t checked = 0;
   std::uint32_t failures = golden::run_group<TargetPlatform>(group, sets, n_sets, &checked);

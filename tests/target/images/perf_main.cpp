@@ -15,6 +15,7 @@
 #include "golden/generated.hpp"
 #include "golden/golden.hpp"
 #include "golden/ops_control.hpp"
+#include "golden/ops_node.hpp"
 #include "target.hpp"
 
 namespace {
@@ -130,6 +131,42 @@ void vehicle_controller(const char* set_name, const char* what, void (*reset)() 
   print(what, st);
 }
 
+/// One control period of each node of the V1 -> V2 chain (golden/ops_node.hpp), over
+/// 200 periods of the closed loop: the whole application per period (sensor, frames
+/// in, law, actuator, frames out), and the fake bus's delivery.
+void node_chain() {
+  using golden::node::Chain;
+  Chain::reset();
+  Stats lead;
+  Stats follower;
+  Stats bus;
+  for (std::uint32_t k = 0; k < 200; ++k) {
+    Chain::sensor[0].tick = k;
+    Chain::sensor[1].tick = k;
+    std::uint32_t t = target::instr_begin();
+    const fnode::StepReport& r1 = Chain::n1->step(hal::Tick{k, 0, 0});
+    lead.add(target::instr_end(t));
+    t = target::instr_begin();
+    const fnode::StepReport& r2 = Chain::n2->step(hal::Tick{k, 0, 0});
+    follower.add(target::instr_end(t));
+    t = target::instr_begin();
+    Chain::bus->step();
+    bus.add(target::instr_end(t));
+    TARGET_CHECK(r1.mode == proto::Mode::normal);
+    TARGET_CHECK(k == 0 || r2.mode == proto::Mode::normal);
+    Chain::plant[0].step(Chain::actuator[0].last, Chain::kCfg1.controller.period);
+    Chain::plant[1].step(Chain::actuator[1].last, Chain::kCfg2.controller.period);
+  }
+  print("VehicleNode::step V1 (lead on the reference)", lead);
+  print("VehicleNode::step V2 (follower, frames from V1)", follower);
+  print("FakeBus::step (3 ports)", bus);
+  target::write("perf: sizeof(fnode::VehicleNode) = ");
+  target::write_u(sizeof(fnode::VehicleNode));
+  target::write(" bytes, sizeof(fnode::NodeConfig) = ");
+  target::write_u(sizeof(fnode::NodeConfig));
+  target::write(" bytes\n");
+}
+
 }  // namespace
 
 int main() {
@@ -158,6 +195,7 @@ int main() {
                      &golden::control::Fixtures::reset_vc<fc::Law::LeaderFollower, fc::RateSource::Luenberger>);
   vehicle_controller("VehicleController ratefree/passive closed loop", "VehicleController::step ratefree/passive",
                      &golden::control::Fixtures::reset_vc<fc::Law::RateFree, fc::RateSource::PassiveFilter>);
+  node_chain();
   target::write("perf: sizeof(fc::VehicleController) = ");
   target::write_u(sizeof(fc::VehicleController));
   target::write(" bytes\n");

@@ -6,7 +6,7 @@ target_link_libraries(formation_noalloc_probe PRIVATE formation_host_warnings)
 add_executable(test_noalloc noalloc_test.cpp)
 target_include_directories(test_noalloc PRIVATE
   ${CMAKE_SOURCE_DIR}/tests/target ${CMAKE_SOURCE_DIR}/tests/target/gen)
-target_link_libraries(test_noalloc PRIVATE formation_core formation_noalloc_probe formation_host_warnings)
+target_link_libraries(test_noalloc PRIVATE formation_core formation_hal_fake formation_noalloc_probe formation_host_warnings)
 target_link_options(test_noalloc PRIVATE
   -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=free,--wrap=aligned_alloc,--wrap=posix_memalign)
 # The vehicle node over the fake bus, when the simulator's node-config builder exists.

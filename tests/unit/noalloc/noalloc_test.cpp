@@ -26,6 +26,10 @@
 #include "golden/ops_control.hpp"
 #define NOALLOC_HAS_CONTROL 1
 #endif
+#if __has_include("golden/ops_node.hpp")
+#include "golden/ops_node.hpp"
+#define NOALLOC_HAS_NODE_OP 1
+#endif
 #include "noalloc_probe.hpp"
 #if defined(NOALLOC_WITH_NODE)
 #include "node/node_harness.hpp"
@@ -243,6 +247,9 @@ int main() {
   seq_ops_allocate_nothing(golden::kControlGroup);
 #else
   static_cast<void>(&seq_ops_allocate_nothing);
+#endif
+#if defined(NOALLOC_HAS_NODE_OP)
+  seq_ops_allocate_nothing(golden::kNodeGroup);
 #endif
 #if defined(NOALLOC_WITH_NODE)
   node_periods_allocate_nothing();
