@@ -67,3 +67,8 @@ add_test(NAME demo_fake_vehicles
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_fake_vehicles.sh $<TARGET_FILE:formation-demo>
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_fake_vehicles)
 set_tests_properties(demo_fake_vehicles PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600)
+
+# Vehicle node over vcan0 (docs/node.md): two nodes in one process, each on its own socket.
+formation_add_uml_test(NAME node_vcan_two_nodes
+  SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp node_vcan_test.cpp
+  LIBS formation_vehicle formation_hal_linux formation_hal_fake formation_world)
