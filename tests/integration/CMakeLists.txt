@@ -72,3 +72,12 @@ set_tests_properties(demo_fake_vehicles PROPERTIES LABELS "integration;uml;slow"
 formation_add_uml_test(NAME node_vcan_two_nodes
   SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp node_vcan_test.cpp
   LIBS formation_vehicle formation_hal_linux formation_hal_fake formation_world)
+
+# Two formation-vehicle processes with the world process (docs/node.md): lead loss and
+# recovery across processes, clean shutdown, exit statuses.
+add_test(NAME node_vehicle_processes
+  COMMAND ${FORMATION_UML_RUN} --vcan 2 --timeout 300 --
+          /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/node_vehicle_processes.sh $<TARGET_FILE:formation-world>
+          $<TARGET_FILE:formation-vehicle> ${CMAKE_CURRENT_SOURCE_DIR}/node_two_vehicles.toml
+          ${CMAKE_CURRENT_BINARY_DIR}/node_vehicle_processes)
+set_tests_properties(node_vehicle_processes PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan TIMEOUT 300)
