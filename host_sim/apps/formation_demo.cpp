@@ -161,7 +161,9 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : kBadInput;
   }
 
-  // 1. The scenario, before anything else.
+  // 1. The scenario, before anything else. The default also works outside the source
+  // tree's root.
+  if (app.count("scenario") == 0 && !fs::exists(file)) file = std::string(FORMATION_SOURCE_DIR) + "/" + file;
   scenario::Scenario s;
   try {
     s = scenario::load_file(file);

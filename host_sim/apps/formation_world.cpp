@@ -21,7 +21,9 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -185,15 +187,59 @@ int main(int argc, char** argv) {
   // The frames of the current period (SYNC + sensors of the live vehicles), kept for
   // re-sending while waiting.
   std::vector<sim::WorldFrame> period_frames;
+  // io-bus delay faults: the sensor sample of `periods` ticks ago, relabelled with this
+  // tick's seq (a sensor latency; the vehicle still gets one sample per tick).
+  auto io_delay = [&](std::size_t i, double t) {
+    int n = 0;
+    for (const auto& f : s.faults) {
+      if (f.type != scenario::FaultType::delay || f.bus != scenario::Bus::io) continue;
+      if (f.vehicle && *f.vehicle != v[i].id) continue;
+      if (t >= f.from && t < f.to) n = std::max(n, f.periods);
+    }
+    return n;
+  };
+  int max_delay = 0;
+  for (const auto& f : s.faults) {
+    if (f.type == scenario::FaultType::delay && f.bus == scenario::Bus::io) max_delay = std::max(max_delay, f.periods);
+  }
+  std::deque<std::vector<sim::WorldFrame>> history;  // front = this tick's frames
+  auto relabel = [](const hal::CanFrame& old, std::uint8_t seq) {
+    const auto pid = proto::parse_id(old.id, old.extended);
+    if (pid.kind == proto::Kind::sensor_pos) {
+      proto::SensorPos m;
+      if (proto::decode(old, m) == proto::DecodeStatus::ok) {
+        m.seq = seq;
+        return proto::encode(m).frame;
+      }
+    } else if (pid.kind == proto::Kind::sensor_vel) {
+      proto::SensorVel m;
+      if (proto::decode(old, m) == proto::DecodeStatus::ok) {
+        m.seq = seq;
+        return proto::encode(m).frame;
+      }
+    }
+    return old;
+  };
   auto begin = [&]() {
     period_frames.clear();
-    for (const auto& wf : core.begin_period()) {
+    const auto& now_frames = core.begin_period();
+    if (max_delay > 0) {
+      history.push_front(now_frames);
+      if (history.size() > static_cast<std::size_t>(max_delay) + 1) history.pop_back();
+    }
+    const auto seq = static_cast<std::uint8_t>(core.tick() % proto::seq_modulus);
+    for (std::size_t j = 0; j < now_frames.size(); ++j) {
+      sim::WorldFrame wf = now_frames[j];
       if (wf.bus == scenario::Bus::io) {
         const auto pid = proto::parse_id(wf.frame.id, wf.frame.extended);
         const auto i = *s.index_of(pid.node);
         if (!v[i].alive) continue;
         if (pid.kind == proto::Kind::sensor_pos && io_drop(i, t_now)) v[i].dropped_tick = static_cast<std::int64_t>(core.tick());
         if (v[i].dropped_tick == static_cast<std::int64_t>(core.tick())) continue;
+        if (const int n = io_delay(i, t_now); n > 0) {
+          const auto& old = history[std::min(static_cast<std::size_t>(n), history.size() - 1)];
+          if (j < old.size()) wf.frame = relabel(old[j].frame, seq);  // same layout every tick
+        }
       }
       period_frames.push_back(wf);
     }
