@@ -12,10 +12,10 @@
 // divides by zero and omega stays bounded by |(u, w)| / v_min before the clamp. The
 // direction before the first valid sample is (c0, s0) from the configuration.
 //
-// Numerics (no division, no floating point): 1/v comes from an integer Newton
-// reciprocal square root of vx^2 + vy^2 (Q32, exact), normalised by powers of 4, 4
-// iterations from a linear initial guess: relative error < 4e-9. c, s are Q1.30;
-// v_dot and omega are rounded once from 64/128-bit sums. Cost: ~20 multiplies.
+// Numerics (no division, no floating point): 1/v = fx::rsqrt(vx^2 + vy^2) (Q32 sum
+// of squares, exact; relative error <= 1.7502 * 2^-30, fixed/fixed_math.hpp); c, s are
+// Q1.30 (fx::mul); v_dot and omega are rounded once from 64/128-bit sums.
+// Cost: one rsqrt (<= 133 instructions on M4F) plus ~10 multiplies.
 #pragma once
 
 #include <cstdint>
@@ -48,12 +48,14 @@ struct TransformResult {
   std::uint8_t flags{0};    ///< LimitFlag bits
 };
 
-/// 1/sqrt(X / 2^32) = (y / 2^30) * 2^(k - 15) for X > 0 (X in Q32): see flatness.cpp.
+/// 1/sqrt(X / 2^32) = (y / 2^30) * 2^(k - 15) for X > 0 (X in Q32). Kept for API
+/// stability (golden vectors use it); a thin wrapper of fx::rsqrt(X, 32): y = mant in
+/// [2^30, 2^31], k = exp + 45 in [-2, 31]; relative error <= 1.7502 * 2^-30.
+/// X == 0 is treated as 1 (never +infinity). Cost: one fx::rsqrt.
 struct InvSqrt {
-  std::int64_t y{0};   ///< in (2^30, 2^31]
-  int k{0};            ///< in [-1, 30]
+  std::int64_t y{0};
+  int k{0};
 };
-/// Integer Newton reciprocal square root. Precondition X > 0. Cost: 12 multiplies.
 [[nodiscard]] InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept;
 
 class FlatnessTransform {

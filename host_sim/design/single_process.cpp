@@ -59,7 +59,9 @@ SingleRunResult run_single_process(const SingleRunOptions& opt) {
     for (std::size_t a = 0; a < 2; ++a) {
       ci.obs_p[a] = fx::host::to_pos(pos[a]);
       ci.obs_v[a] = fx::host::to_q<16>(vel[a] + e.rate_estimate[a]);
-      const double z = passive_steady_z(cfg.passive, pos[a], vel[a], f.reference.a[a], dt);
+      // z before the first sample: the discrete steady state one period earlier
+      const double acc = f.reference.a[a];
+      const double z = passive_steady_z(cfg.passive, pos[a] - vel[a] * dt + acc * dt * dt / 2, vel[a] - acc * dt, acc, dt);
       ci.filt_z[a] = fx::host::to_pos(z + z_from_phi(e.phi[a], p.passive.tau, p.passive.k));
     }
     if (ctl[i].configure(cfg, ci) != fc::ConfigError::Ok) throw std::invalid_argument("run_single_process: configure");
@@ -75,8 +77,11 @@ SingleRunResult run_single_process(const SingleRunOptions& opt) {
   observe(0);
 
   SingleRunResult r;
-  r.a_max = base.transform.a_max;
-  r.omega_max = base.transform.omega_max;
+  {  // the limits as the firmware holds them (Q15.16, rounded to nearest)
+    const fc::ControllerConfig c0 = make_controller_config(params[0]);
+    r.a_max = fx::host::to_double(c0.transform.a_max);
+    r.omega_max = fx::host::to_double(c0.transform.omega_max);
+  }
   const long steps = std::lround(opt.duration * opt.rate_hz);
   std::vector<fc::VehicleState> next(n);
   for (long k = 0; k < steps; ++k) {

@@ -46,7 +46,7 @@ struct SingleRunResult {
   double max_abs_u{0}, max_abs_w{0};               ///< flat-space command (before limits)
   long accel_limited_steps{0}, omega_limited_steps{0}, low_speed_steps{0};
   double final_worst_relative_error{0};
-  double a_max{0}, omega_max{0};
+  double a_max{0}, omega_max{0};                   ///< the limits as quantised in the firmware
   long steps{0};
   [[nodiscard]] bool converged() const { return convergence_time.has_value(); }
 };

@@ -168,7 +168,9 @@ TEST(Laws, PassiveFilterMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.PassiveFilterMatchesOracle"));
   for (int trial = 0; trial < 40; ++trial) {
     const double dt = 1.0 / (10 + static_cast<double>(rng() % 1000));
-    const double tau = std::uniform_real_distribution<double>(0.5, 100)(rng);
+    // c1 = (e^(tau dt) - 1)/dt must fit Q11.20 (< 2048 /s): tau <= ln(1 + 2000 dt)/dt
+    const double tau_max = std::min(100.0, std::log1p(2000 * dt) / dt);
+    const double tau = std::uniform_real_distribution<double>(0.5, tau_max)(rng);
     const fc::PassiveCoef c = design::passive_coef(tau, dt);
     const fx::Pos base = fx::host::to_pos(std::uniform_real_distribution<double>(-1e7, 1e7)(rng));
     fc::PassiveFilter f;
@@ -192,27 +194,19 @@ TEST(Laws, PassiveFilterMatchesOracle) {
 
 TEST_GROUP(Transform){};
 
-// Relative error of the integer Newton reciprocal square root over the whole Q32 range
-// of vx^2 + vy^2: the claimed bound in flatness.hpp is 4e-9.
-TEST(Transform, InvSqrtRelativeError) {
-  std::mt19937_64 rng(control_test::test_seed("Transform.InvSqrtRelativeError"));
+// The InvSqrt wrapper keeps its documented meaning (fx::rsqrt's bound, 1.7502 * 2^-30).
+TEST(Transform, InvSqrtWrapperMeaning) {
+  std::mt19937_64 rng(control_test::test_seed("Transform.InvSqrtWrapperMeaning"));
   double worst = 0;
-  for (int i = 0; i < 200000; ++i) {
+  for (int i = 0; i < 20000; ++i) {
     const std::uint64_t X = (rng() >> (rng() % 64)) | 1u;
     const fc::InvSqrt r = fc::inv_sqrt_q32(X);
+    CHECK(r.k >= -2 && r.k <= 31);
     const ld got = std::ldexp(static_cast<ld>(r.y), r.k - 15 - 30);
     const ld want = 1.0L / std::sqrt(std::ldexp(static_cast<ld>(X), -32));
     worst = std::max(worst, static_cast<double>(std::fabs(got / want - 1)));
   }
-  for (std::uint64_t X : {std::uint64_t{1}, std::uint64_t{2}, std::uint64_t{3}, (std::uint64_t{1} << 62),
-                          (std::uint64_t{1} << 63), ~std::uint64_t{0}}) {
-    const fc::InvSqrt r = fc::inv_sqrt_q32(X);
-    const ld got = std::ldexp(static_cast<ld>(r.y), r.k - 15 - 30);
-    const ld want = 1.0L / std::sqrt(std::ldexp(static_cast<ld>(X), -32));
-    worst = std::max(worst, static_cast<double>(std::fabs(got / want - 1)));
-  }
-  std::printf("  inv_sqrt_q32 worst relative error %.3g\n", worst);
-  CHECK(worst < 4e-9);
+  CHECK(worst <= 1.7502 * std::ldexp(1.0, -30));
 }
 
 namespace {
@@ -242,15 +236,16 @@ TfOracle transform_oracle(const fc::TransformConfig& cfg, ld u, ld w, ld vx, ld 
 
 }  // namespace
 
-// Against the formulas in long double. With e_r < 4e-9 the relative error of 1/v
-// (TEST above), c and s carry |dc| <= e_r + 2^-31; then
+// Against the formulas in long double. With e_r = 1.7502 * 2^-30 the relative error of
+// 1/v = fx::rsqrt (fixed/fixed_math.hpp, tested in tests/unit/fixed), c and s carry
+// |dc| <= e_r + 2^-31 (the Q1.30 rounding); then
 //   |dv_dot| <= dc (|u| + |w|) + 2^-17
 //   |domega| <= (dc (|u| + |w|) + e_r |c w - s u|) / v + 2^-17
 // Values within that tolerance of a limit may legitimately clamp differently; those
 // samples only check that the output is within the limit.
 TEST(Transform, MatchesOracleRandom) {
   std::mt19937_64 rng(control_test::test_seed("Transform.MatchesOracleRandom"));
-  const double er = 4e-9;
+  const double er = 1.7502 * std::ldexp(1.0, -30);
   for (int i = 0; i < 50000; ++i) {
     fc::TransformConfig cfg;
     cfg.a_max = rq<16>(rng, 0.1, 30);
