@@ -53,7 +53,11 @@ int main(int argc, char** argv) {
   app.add_option("--trace-every", opt.trace_every, "trace every n-th period")->check(CLI::PositiveNumber);
   app.add_flag("--bench", bench, "measure vehicle-steps per second on one thread; no results written");
   app.add_flag("--quiet", quiet, "no progress bar and no summary");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; any bad option or file: 2
+  }
 
   std::vector<scenario::Scenario> scenarios;
   try {
