@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   app.add_option("--trace-dir", trace_dir, "directory for traces of the runs in --trace-runs");
   app.add_option("--trace-runs", trace_runs, "run numbers to trace (e.g. 0,3)")->delimiter(',');
   app.add_option("--trace-every", opt.trace_every, "trace every n-th period")->check(CLI::PositiveNumber);
+  std::string world_trace;
+  app.add_option("--world-trace", world_trace,
+                 "write run 0's trace in formation-world's trace.csv format to this file (compare with the demo's)");
   app.add_flag("--bench", bench, "measure vehicle-steps per second on one thread; no results written");
   app.add_flag("--quiet", quiet, "no progress bar and no summary");
   try {
@@ -75,6 +78,12 @@ int main(int argc, char** argv) {
       if (wanted.count(j.run) != 0) {
         j.options.trace_path = trace_dir + "/" + scenarios[j.scenario].name + "-run" + std::to_string(j.run) + ".csv";
       }
+    }
+  }
+
+  if (!world_trace.empty()) {
+    for (auto& j : jobs) {
+      if (j.scenario == 0 && j.run == 0) j.options.world_trace_path = world_trace;
     }
   }
 

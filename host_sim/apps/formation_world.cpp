@@ -360,7 +360,13 @@ int main(int argc, char** argv) {
         pump();
         bool all = true;
         for (std::size_t i = 0; i < v.size(); ++i) all = all && (!v[i].alive || core.command_fresh(i));
-        if (all) break;
+        if (all) {
+          // A vehicle sends its STATE_DEV(k) before its ACTUATOR(k), but the buses are
+          // read one after the other: drain once more so that bus.log stamps every
+          // period-k frame with t_k.
+          pump();
+          break;
+        }
         const auto now = Clock::now();
         const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(now - t_start).count();
         if (waited >= limit_ms) {

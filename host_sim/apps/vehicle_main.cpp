@@ -170,6 +170,7 @@ int main(int argc, char** argv) {
   vehicle::CanSensor sensor(vid, fx::host::to_pos(me.initial.x), fx::host::to_pos(me.initial.y));
   vehicle::CanActuator actuator(vid, io);
   vehicle::FormationPort port(fsock, tx_faults(s, id), vid);
+  port.set_barrier(!rt);  // lockstep: the node of period k sees the frames of periods < k
   vehicle::FrameRouter router(fsock, io, vid, port, sensor);
   fnode::VehicleNode node(cfg, port, sensor, actuator);
   if (node.config_error() != fnode::NodeConfigError::ok) {  // validated above; a guard

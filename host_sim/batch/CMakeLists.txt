@@ -4,7 +4,7 @@
 # that host_sim/apps/CMakeLists.txt stays its owners' file.
 add_library(formation_batch STATIC world_core.cpp run.cpp study.cpp)
 target_include_directories(formation_batch PUBLIC ${CMAKE_SOURCE_DIR}/host_sim)
-target_link_libraries(formation_batch PUBLIC formation_vehicle formation_scenario formation_world formation_core formation_hal_fake
+target_link_libraries(formation_batch PUBLIC formation_vehicle formation_scenario formation_sim formation_world formation_core formation_hal_fake
   formation_host_warnings Threads::Threads)
 
 add_executable(formation-batch ${CMAKE_SOURCE_DIR}/host_sim/apps/batch_main.cpp)

@@ -1,5 +1,6 @@
 // One batch run: see run.hpp.
 #include "batch/run.hpp"
+#include "sim/outputs.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -139,7 +140,11 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
   r.seed = seed;
   r.stop = "duration";
   const double duration = opt.max_duration > 0 ? opt.max_duration : s.sim.duration;
-  const long ticks = std::lround(duration * s.sim.control_rate_hz);
+  std::unique_ptr<sim::TraceWriter> wtrace;
+  if (!opt.world_trace_path.empty()) wtrace = std::make_unique<sim::TraceWriter>(opt.world_trace_path, s);
+  std::vector<sim::TraceRow> wrows(wtrace ? n : 0);
+  // formation-world flies periods 0..N inclusive; so does a run that writes its trace.
+  const long ticks = std::lround(duration * s.sim.control_rate_hz) + (wtrace ? 1 : 0);
   const double dt = s.sim.period();
   std::vector<SignCounter> spacing_sc(n), omega_sc(n);
   constexpr double kOmegaBand = 0.05;
@@ -207,7 +212,18 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
       }
     }
     r.vehicle_steps += static_cast<long>(n);
+    if (wtrace) {
+      for (std::size_t i = 0; i < n; ++i) wrows[i] = {t, s.vehicles[i].id, world.states()[i], {}, 0, 0, true, false, world.command_fresh(i)};
+    }
     world.end_period();
+    if (wtrace && k % s.outputs.trace_every == 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        const sim::UnicycleInput& u = world.commands()[i];  // held over [t_k, t_k+1), as the world logs it
+        wrows[i].command = u;
+        wrows[i].saturated = std::fabs(u.vdot) > s.limits.a_max + 1e-9 || std::fabs(u.omega) > s.limits.omega_max + 1e-9;
+      }
+      wtrace->write_period(wrows);
+    }
     const double t1 = static_cast<double>(k + 1) * dt;
     observe(t1);
     if (t1 >= opt.osc_from) {

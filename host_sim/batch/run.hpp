@@ -38,6 +38,11 @@ struct RunOptions {
   double settle{0};         ///< TU; > 0: stop once inside the band this long
   std::string trace_path;   ///< non-empty: write a CSV trace (columns: trace_header())
   int trace_every{1};       ///< trace every n-th period
+  /// Non-empty: also write the world process's trace.csv format (sim::TraceWriter, every
+  /// s.outputs.trace_every-th period, periods 0..N inclusive as formation-world flies
+  /// them), so that a batch run and a formation-demo run of one scenario and seed can be
+  /// compared byte for byte (`cmp`). Runs one period more than without it.
+  std::string world_trace_path;
   /// Oscillation counters ignore the first `osc_from` TU (the initial transient).
   double osc_from{0.0};
 };

@@ -125,7 +125,7 @@ void FormationPort::push(const hal::CanFrame& f) noexcept {
     ++rx_lost_;
     return;
   }
-  rx_.push_back(f);
+  rx_.push_back(Rx{f, epoch_});
 }
 
 void FormationPort::mark_overrun(std::uint32_t lost) noexcept {
@@ -177,7 +177,9 @@ hal::CanStatus FormationPort::receive(hal::CanFrame& out) noexcept {
     return hal::CanStatus::overrun;
   }
   if (rx_.empty()) return hal::CanStatus::empty;
-  out = rx_.front();
+  // Epochs only grow along the queue: the first frame of period tick_ or later ends it.
+  if (barrier_ && !after(tick_, rx_.front().epoch)) return hal::CanStatus::empty;
+  out = rx_.front().frame;
   rx_.pop_front();
   return hal::CanStatus::ok;
 }
@@ -218,6 +220,7 @@ bool FrameRouter::pump_one(hal::SocketCanPort& sock, bool is_formation, bool is_
         if (!sync_.newest || after(m.tick, *sync_.newest)) {
           sync_.newest = m.tick;
           sync_.last_us = clock_.now_us();
+          port_.on_sync(m.tick);
         }
         continue;
       }

@@ -114,6 +114,14 @@ class FormationPort final : public hal::CanPort {
   /// The newest STATE_DEV seen from `node` is of tick - 1 or tick (the lockstep wait for
   /// the lead; it may already be consumed by the node).
   [[nodiscard]] bool has_state_for(std::uint8_t node, std::uint32_t tick) const noexcept;
+  /// Lockstep barrier (docs/simulator.md, "Determinism"): when on, a frame that arrived
+  /// after SYNC(k) (or before the first SYNC, for k = 0) is kept from the node until
+  /// period k + 1, so the node of period k sees
+  /// exactly the frames sent in periods before k, whatever the processes' scheduling;
+  /// as the batch runner's in-memory bus does. Off (realtime): frames go through at once.
+  void set_barrier(bool on) noexcept { barrier_ = on; }
+  /// The router saw a new SYNC(tick) on the formation bus: later frames belong to it.
+  void on_sync(std::uint32_t tick) noexcept { epoch_ = tick; }
 
   hal::CanStatus send(const hal::CanFrame& frame) noexcept override;
   hal::CanStatus receive(hal::CanFrame& out) noexcept override;
@@ -132,13 +140,21 @@ class FormationPort final : public hal::CanPort {
   hal::SocketCanPort& sock_;
   TxFaults faults_;
   std::vector<std::mt19937_64> drop_rng_;
-  std::deque<hal::CanFrame> rx_;
+  struct Rx {
+    hal::CanFrame frame;
+    std::uint32_t epoch;  ///< the newest SYNC before the frame arrived
+  };
+  std::deque<Rx> rx_;
   std::deque<std::pair<std::uint32_t, hal::CanFrame>> held_;  // (due tick, frame)
   std::vector<hal::CanFilter> filters_;
   std::array<std::uint8_t, 64> last_state_seq_{};  // newest STATE_DEV seq per node (0xFF: none)
   std::uint32_t tick_{0};
   std::uint32_t lost_{0};
   bool overrun_pending_{false};
+  bool barrier_{false};
+  // A frame that came before this process's first SYNC was sent in period 0 or later
+  // (nothing is sent before SYNC(0)): it counts as period 0's.
+  std::uint32_t epoch_{0};
   std::uint32_t muted_{0}, dropped_{0}, delayed_{0}, rx_lost_{0};
 };
 
