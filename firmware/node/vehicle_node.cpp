@@ -351,6 +351,11 @@ proto::Status VehicleNode::status_message() const noexcept {
   return m;
 }
 
+bool VehicleNode::announce() noexcept {
+  if (started_ || cfg_error_ != NodeConfigError::ok) return false;
+  return send(proto::encode(status_message()));
+}
+
 void VehicleNode::send_status() noexcept {
   report_.status_sent = send(proto::encode(status_message()));
   status_seq_ = static_cast<std::uint8_t>((status_seq_ + 1u) & (proto::seq_modulus - 1u));

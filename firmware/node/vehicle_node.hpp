@@ -114,6 +114,13 @@ class VehicleNode {
   VehicleNode(const VehicleNode&) = delete;
   VehicleNode& operator=(const VehicleNode&) = delete;
 
+  /// Boot-up announcement (CANopen's boot-up message, in this protocol's STATUS frame):
+  /// sends a STATUS with mode init and zero counters. May be repeated until the first
+  /// step() (a lockstep SYNC master waits for every vehicle's before SYNC(0), and may
+  /// have opened its socket after the first one); the STATUS sequence counter does not
+  /// advance. Returns whether the port accepted the frame; false after the first step().
+  bool announce() noexcept;
+
   /// One control period at shared tick `t.number` (the SYNC tick in lockstep).
   /// Preconditions: tick numbers increase by 1 + t.missed between calls (a repeated or
   /// older number is treated as 0 elapsed periods). Never fails; the report says what

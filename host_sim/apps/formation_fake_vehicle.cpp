@@ -59,6 +59,15 @@ int main(int argc, char** argv) {
     return 4;
   }
   hal::SocketCanPort& io = two ? iobus : fbus;
+  // Boot-up STATUS (as VehicleNode::announce), repeated every 100 ms until the first
+  // SYNC: the lockstep world waits for it before SYNC(0).
+  proto::Status boot;
+  boot.vehicle = static_cast<std::uint8_t>(id);
+  const proto::EncodeResult boot_frame = proto::encode(boot);
+  auto announce = [&] {
+    if (boot_frame.ok()) (void)fbus.send(boot_frame.frame);
+  };
+  announce();
   {
     // Kernel filters: SYNC and this vehicle's two sensor frames are all it reads.
     const auto node = static_cast<std::uint32_t>(id);
@@ -83,7 +92,7 @@ int main(int argc, char** argv) {
 
   for (;;) {
     pollfd fds[2] = {{fbus.fd(), POLLIN, 0}, {iobus.fd(), POLLIN, 0}};
-    poll(fds, two ? 2 : 1, 1000);
+    if (poll(fds, two ? 2 : 1, tick || done ? 1000 : 100) == 0 && !tick && !done) announce();
     for (hal::SocketCanPort* p : {&fbus, two ? &iobus : nullptr}) {
       if (!p) continue;
       hal::CanFrame fr;

@@ -327,6 +327,25 @@ int main(int argc, char** argv) {
   std::vector<bool> fresh(v.size());
   std::string end_reason = "duration";
 
+  // Lockstep start: wait (at most 10x the vehicle timeout) until every vehicle's boot-up
+  // STATUS (VehicleNode::announce) or any other frame of it came, so that all of them
+  // listen before period 0's frames go out. A vehicle that stays silent is declared dead
+  // by period 0's wait, as before.
+  if (!rt) {
+    const auto t_start = Clock::now();
+    for (;;) {
+      pump();
+      bool all = true;
+      for (std::size_t i = 0; i < v.size(); ++i) all = all && (summary.frames(i).formation_tx > 0 || v[i].kill_tick == 0);
+      if (all) break;
+      if (std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t_start).count() >= 10 * timeout_ms) {
+        report("start: not every vehicle announced itself within " + std::to_string(10 * timeout_ms) + " ms; starting anyway");
+        break;
+      }
+      wait_readable(10);
+    }
+  }
+
   for (std::int64_t k = 0; k <= ticks; ++k) {
     t_now = static_cast<double>(k) * dt;
     for (std::size_t i = 0; i < v.size(); ++i) {

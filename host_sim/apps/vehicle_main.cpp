@@ -203,6 +203,25 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
 
+  // Boot-up STATUS: the lockstep world starts SYNC(0) once it heard every vehicle, so no
+  // vehicle is still opening its sockets while the others send period 0's frames. The
+  // world may come up after us: repeat every 100 ms until the first SYNC.
+  if (!node.announce()) {
+    std::cerr << "formation-vehicle: V" << id << ": the boot-up STATUS could not be sent on " << bus << '\n';
+  }
+  if (!rt) {
+    hal::LinuxClock clk;
+    std::uint64_t last = clk.now_us();
+    while (!g_stop.load() && !router.sync().newest) {
+      if (!router.pump()) break;  // the tick source reports the socket error
+      if (clk.now_us() - last >= 100000u) {
+        (void)node.announce();
+        last = clk.now_us();
+      }
+      router.wait_readable(20);
+    }
+  }
+
   // ---- the period loop
   std::uint32_t periods = 0, busy_retries = 0;
   proto::Mode last_mode = proto::Mode::init;

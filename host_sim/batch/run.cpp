@@ -151,6 +151,10 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
   constexpr double kSpacingBand = 0.01;  // of |d_i|
   char line[320];
 
+  // As in the vehicle processes: every node's boot-up STATUS before SYNC(0) (the nodes
+  // ignore STATUS; the world waits for them in the multi-process demo).
+  for (std::size_t i = 0; i < n; ++i) (void)node[i]->announce();
+
   for (long k = 0; k < ticks; ++k) {
     const auto tick = static_cast<std::uint32_t>(k);
     const double t = static_cast<double>(k) * dt;

@@ -120,6 +120,10 @@ void FormationPort::push(const hal::CanFrame& f) noexcept {
   if (p.ok() && p.kind == proto::Kind::state_dev && f.len == proto::frame_length(p.kind)) {
     last_state_seq_[p.node] = static_cast<std::uint8_t>(proto::bits::get_u(proto::bits::load_le(f.data, f.len), 60, 4));
   }
+  if (barrier_ && !synced_) {
+    ++before_start_;
+    return;
+  }
   if (rx_.size() >= capacity) {
     overrun_pending_ = true;
     ++rx_lost_;

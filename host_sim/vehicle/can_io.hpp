@@ -115,13 +115,18 @@ class FormationPort final : public hal::CanPort {
   /// the lead; it may already be consumed by the node).
   [[nodiscard]] bool has_state_for(std::uint8_t node, std::uint32_t tick) const noexcept;
   /// Lockstep barrier (docs/simulator.md, "Determinism"): when on, a frame that arrived
-  /// after SYNC(k) (or before the first SYNC, for k = 0) is kept from the node until
-  /// period k + 1, so the node of period k sees
+  /// after SYNC(k) is kept from the node until period k + 1, so the node of period k sees
   /// exactly the frames sent in periods before k, whatever the processes' scheduling;
   /// as the batch runner's in-memory bus does. Off (realtime): frames go through at once.
   void set_barrier(bool on) noexcept { barrier_ = on; }
   /// The router saw a new SYNC(tick) on the formation bus: later frames belong to it.
-  void on_sync(std::uint32_t tick) noexcept { epoch_ = tick; }
+  /// With the barrier on, frames before the first SYNC are dropped (counted): in lockstep
+  /// they can only be other vehicles' boot-up STATUS frames, or older traffic.
+  void on_sync(std::uint32_t tick) noexcept {
+    epoch_ = tick;
+    synced_ = true;
+  }
+  [[nodiscard]] std::uint32_t rx_before_start() const noexcept { return before_start_; }
 
   hal::CanStatus send(const hal::CanFrame& frame) noexcept override;
   hal::CanStatus receive(hal::CanFrame& out) noexcept override;
@@ -151,10 +156,8 @@ class FormationPort final : public hal::CanPort {
   std::uint32_t tick_{0};
   std::uint32_t lost_{0};
   bool overrun_pending_{false};
-  bool barrier_{false};
-  // A frame that came before this process's first SYNC was sent in period 0 or later
-  // (nothing is sent before SYNC(0)): it counts as period 0's.
-  std::uint32_t epoch_{0};
+  bool barrier_{false}, synced_{false};
+  std::uint32_t epoch_{0}, before_start_{0};
   std::uint32_t muted_{0}, dropped_{0}, delayed_{0}, rx_lost_{0};
 };
 

@@ -81,3 +81,12 @@ add_test(NAME node_vehicle_processes
           $<TARGET_FILE:formation-vehicle> ${CMAKE_CURRENT_SOURCE_DIR}/node_two_vehicles.toml
           ${CMAKE_CURRENT_BINARY_DIR}/node_vehicle_processes)
 set_tests_properties(node_vehicle_processes PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan TIMEOUT 300)
+
+# The README's demo end to end (docs/simulator.md, "Tests"): formation-demo on the
+# default scenario through uml-run, outputs, bus.log against the DBC, two runs and the
+# batch runner byte-identical, a SIGKILLed vehicle ends the run without orphans.
+# `slow`: the sanitize preset skips it (ASan binaries cannot run inside UML).
+add_test(NAME demo_end_to_end
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_end_to_end.sh $<TARGET_FILE:formation-demo>
+          $<TARGET_FILE:formation-batch> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_end_to_end)
+set_tests_properties(demo_end_to_end PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
