@@ -21,3 +21,7 @@ target_link_libraries(formation-fake-vehicle PRIVATE formation_scenario formatio
 # The vehicle process: the node firmware on SocketCAN (docs/node.md).
 add_executable(formation-vehicle vehicle_main.cpp)
 target_link_libraries(formation-vehicle PRIVATE formation_vehicle CLI11::CLI11)
+
+# A vehicle's NodeConfig as a constexpr literal, for target images (docs/board.md).
+add_executable(formation-node-config formation_node_config.cpp)
+target_link_libraries(formation-node-config PRIVATE formation_vehicle CLI11::CLI11)
