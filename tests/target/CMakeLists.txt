@@ -61,6 +61,17 @@ formation_add_target_test(NAME perf
 target_include_directories(perf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(perf golden_host)
 
+# Full vehicle step, fixed point against the same step in single-precision float
+# (docs/performance.md, "Full vehicle step"). The float port lives only in this image
+# (hard-float FPU on the M4F, soft float on the M0+); the core's own symbol check
+# (core_symbols, the archive only) is untouched, and this image has its own check below.
+formation_add_target_test(NAME step_bench
+  SOURCES images/step_bench.cpp images/step_float.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_control.cpp
+  LIBS formation_core m RUNS 2)
+target_include_directories(step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set_source_files_properties(images/step_float.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+add_dependencies(step_bench golden_host)
+
 # The control core as a node links it, with only the BSP around it (size report).
 formation_add_target_test(NAME footprint SOURCES images/footprint_main.cpp LIBS formation_core)
 target_include_directories(footprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -83,9 +94,16 @@ formation_add_symbol_check(NAME symbols_selftest FILES $<TARGET_FILE:formation_f
 # --- whole images and the size report (keep last: they list every image above).
 get_property(_images GLOBAL PROPERTY FORMATION_TARGET_IMAGES)
 list(REMOVE_ITEM _images heap_selftest)   # calls malloc on purpose
+list(REMOVE_ITEM _images step_bench)      # float on purpose (its own check below)
 set(_image_files "")
 foreach(img ${_images})
   list(APPEND _image_files $<TARGET_FILE:${img}>)
 endforeach()
 formation_add_symbol_check(NAME image_symbols FILES ${_image_files} NO_FPU)
+# The float benchmark: no heap, no exceptions, no 64-bit division, and single precision
+# only (no double helper on either CPU). Single-precision helpers are allowed: the M0+
+# has no FPU, and on the M4F the int64 -> float conversions of the set-up outside the
+# measured step are library calls (the step itself is FPU instructions there).
+set(_float_allow "^(__aeabi_f[a-z0-9]*|__aeabi_[ui]*2f|__aeabi_u?l2f|__(add|sub|mul|div|neg|cmp|eq|ne|lt|le|gt|ge|unord)sf[23]|__(fix|fixuns|float|floatun)[a-z]*sf[a-z0-9]*)$")
+formation_add_symbol_check(NAME step_bench_symbols FILES $<TARGET_FILE:step_bench> ALLOW "${_float_allow}")
 formation_add_size_report(TARGETS formation_core ${_images})

@@ -1,0 +1,378 @@
+// Benchmark (not a timed test): instructions per full vehicle control step, fixed point
+// (the firmware core) against the same step in single-precision float
+// (step_float.cpp), measured in the same run on the recorded closed-loop inputs of the
+// golden sets "VehicleController <case> closed loop" (200 periods, follower behind its
+// lead, lead lost for ticks 0 and 120..129). docs/performance.md, "Full vehicle step".
+//
+// One full step =
+//   receive the lead's STATE_DEV from a CAN port and decode it (firmware/protocol),
+//   sample the reference at this tick (fc::Reference), rebuild the lead state from its
+//   deviation, fc::VehicleController::step (rate source, law on both axes, flatness
+//   transform with limits, observer update), encode the own STATE_DEV and send it.
+// The port is a trivial in-image hal::CanPort (one frame in, one frame out), called
+// through the interface as the node calls its bus. Frames are prepared outside the
+// measured regions: the lead's deviation from its slot at this tick (from the
+// recorded lead state), seq = tick mod 16.
+//
+// Printed per case:
+//   step <law>/<estimator> fixed: N instr, float: M instr, ratio R
+// N, M are means over the 200 steps (min/max on the "range" line), R = N / M; then
+// where the fixed step's instructions go ("part" lines). The float step's outputs are
+// checked against the fixed step's (commands, flat inputs, published state, the sent
+// frame's codes) with loose tolerances, so both compute the same thing. The ctest runs
+// the image twice and requires every line with "instr" in it (all figures) identical.
+#include <cstddef>
+#include <cstdint>
+
+#include "control/flatness.hpp"
+#include "control/reference.hpp"
+#include "control/vehicle_controller.hpp"
+#include "fixed/fixed.hpp"
+#include "golden/generated.hpp"
+#include "golden/golden.hpp"
+#include "golden/ops_control.hpp"
+#include "hal/can_port.hpp"
+#include "protocol/bits.hpp"
+#include "protocol/messages.hpp"
+#include "step_float.hpp"
+#include "target.hpp"
+
+namespace {
+
+// ------------------------------------------------------------------ the in-image CAN port
+
+class BenchPort final : public hal::CanPort {
+ public:
+  hal::CanFrame rx{};
+  bool has_rx{false};
+  hal::CanFrame tx{};
+  std::uint32_t sent{0};
+
+  hal::CanStatus send(const hal::CanFrame& f) noexcept override {
+    tx = f;
+    ++sent;
+    return hal::CanStatus::ok;
+  }
+  hal::CanStatus receive(hal::CanFrame& out) noexcept override {
+    if (!has_rx) return hal::CanStatus::empty;
+    out = rx;
+    has_rx = false;
+    return hal::CanStatus::ok;
+  }
+  hal::CanStatus set_filters(std::span<const hal::CanFilter>) noexcept override { return hal::CanStatus::ok; }
+  std::size_t filter_capacity() const noexcept override { return 1; }
+  hal::CanState state() const noexcept override { return hal::CanState::error_active; }
+  hal::CanCounters counters() const noexcept override { return {}; }
+};
+
+// ------------------------------------------------------------------ statistics
+
+struct Stats {
+  std::uint32_t n = 0, min = 0xFFFFFFFFU, max = 0, sum = 0;
+  void add(std::uint32_t v) noexcept {
+    ++n;
+    sum += v;
+    if (v < min) min = v;
+    if (v > max) max = v;
+  }
+  [[nodiscard]] std::uint32_t mean() const noexcept { return n == 0 ? 0U : (sum + n / 2U) / n; }
+};
+
+/// a / b with two decimals ("1.23").
+void write_ratio(std::uint32_t a, std::uint32_t b) {
+  const std::uint32_t r = b == 0 ? 0U : (a * 100U + b / 2U) / b;
+  target::write_u(r / 100U);
+  target::write(".");
+  if (r % 100U < 10U) target::write("0");
+  target::write_u(r % 100U);
+}
+
+// ------------------------------------------------------------------ the fixed step
+
+constexpr std::uint8_t kSelf = 2;
+constexpr std::uint8_t kLead = 1;
+constexpr proto::DevScale kScale = proto::DevScale::nondimensional();
+
+struct Fixed {
+  fc::Reference ref;
+  fc::VehicleController vc;
+  fc::ControllerConfig cfg;
+};
+Fixed g_fix;
+
+/// Own measurement of one period.
+struct Meas {
+  fx::Pos x, y;
+  fx::Vel vx, vy;
+};
+
+/// Per-part counts of the fixed step (only filled by fixed_step<true>).
+struct Parts {
+  Stats ref, rx, ctrl, tx;
+};
+Parts g_parts;
+
+template <bool kParts>
+[[gnu::noinline]] fc::ControllerOutput fixed_step(Fixed& b, hal::CanPort& port, std::uint32_t tick,
+                                                  const Meas& m) noexcept {
+  std::uint32_t t = 0;
+  if constexpr (kParts) t = target::instr_begin();
+  fc::ControllerInput in;
+  in.tick = tick;
+  in.ref = b.ref.sample(tick);
+  if constexpr (kParts) {
+    g_parts.ref.add(target::instr_end(t));
+    t = target::instr_begin();
+  }
+  in.x = m.x;
+  in.y = m.y;
+  in.vx = m.vx;
+  in.vy = m.vy;
+  in.lead_valid = false;
+  hal::CanFrame f;
+  proto::StateDev sd;
+  if (port.receive(f) == hal::CanStatus::ok && proto::decode(f, sd, kScale) == proto::DecodeStatus::ok &&
+      sd.vehicle == kLead) {
+    std::uint32_t age = (tick - sd.seq) & (proto::seq_modulus - 1u);
+    if (age == proto::seq_modulus - 1u) age = 0;
+    const fc::ControllerConfig& c = b.cfg;
+    in.lead.x = in.ref.axis[0].p.plus(-(c.ref_offset[0] - c.lead_offset[0])).plus(sd.dx);
+    in.lead.y = in.ref.axis[1].p.plus(-(c.ref_offset[1] - c.lead_offset[1])).plus(sd.dy);
+    in.lead.vx = in.ref.axis[0].v + sd.dvx;
+    in.lead.vy = in.ref.axis[1].v + sd.dvy;
+    in.lead.tick = tick - age;  // the controller extrapolates an older sample (age > 0)
+    in.lead_valid = true;
+  }
+  if constexpr (kParts) {
+    g_parts.rx.add(target::instr_end(t));
+    t = target::instr_begin();
+  }
+  const fc::ControllerOutput out = b.vc.step(in);
+  if constexpr (kParts) {
+    g_parts.ctrl.add(target::instr_end(t));
+    t = target::instr_begin();
+  }
+  proto::StateDev o;
+  o.vehicle = kSelf;
+  o.seq = static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u));
+  o.dx = fx::delta<16>(out.publish.x, in.ref.axis[0].p.plus(-b.cfg.ref_offset[0]));
+  o.dy = fx::delta<16>(out.publish.y, in.ref.axis[1].p.plus(-b.cfg.ref_offset[1]));
+  o.dvx = out.publish.vx - in.ref.axis[0].v;
+  o.dvy = out.publish.vy - in.ref.axis[1].v;
+  const proto::EncodeResult r = proto::encode(o, kScale);
+  if (r.ok()) static_cast<void>(port.send(r.frame));
+  if constexpr (kParts) g_parts.tx.add(target::instr_end(t));
+  return out;
+}
+
+// ------------------------------------------------------------------ the float step
+
+fbench::FloatConfig g_fcfg;
+fbench::FloatState g_fstate;
+
+[[gnu::noinline]] fbench::FloatOut float_step(hal::CanPort& port, std::uint32_t tick, float x, float y, float vx,
+                                              float vy) noexcept {
+  return fbench::step(g_fcfg, g_fstate, port, tick, x, y, vx, vy);
+}
+
+// ------------------------------------------------------------------ comparison
+
+float absf(float v) noexcept { return v < 0.0f ? -v : v; }
+
+/// |a - b| <= abs_tol + rel_tol |b|; counts and prints the first few misses.
+std::uint32_t g_misses = 0;
+float g_worst = 0.0f;
+void near(const char* what, std::uint32_t k, float got, float want, float tol) {
+  const float e = absf(got - want);
+  const float allowed = tol * (1.0f + absf(want));
+  if (e / allowed > g_worst) g_worst = e / allowed;
+  if (e <= allowed) return;
+  if (++g_misses <= 8) {
+    target::write("step_bench: float vs fixed differ: ");
+    target::write(what);
+    target::write(" at k = ");
+    target::write_u(k);
+    target::write(" (float - fixed in Q16 LSB: ");
+    target::write(static_cast<std::int32_t>((got - want) * 65536.0f));
+    target::write(")\n");
+  }
+}
+
+const golden::Set* find(const char* name) {
+  for (std::size_t i = 0; i < golden::generated::kControlSetCount; ++i) {
+    if (golden::same_name(golden::generated::kControlSets[i].name, name)) return &golden::generated::kControlSets[i];
+  }
+  target::write("step_bench: no recorded set ");
+  target::write(name);
+  target::write("\n");
+  target::fail("recorded set missing", __FILE__, __LINE__);
+  return nullptr;
+}
+
+/// The lead's frame for period k: its recorded state as a deviation from its slot at
+/// this tick (what its node would have sent), seq = tick mod 16.
+hal::CanFrame lead_frame(const fc::ControllerInput& in, const fc::ControllerConfig& c) {
+  proto::StateDev m;
+  m.vehicle = kLead;
+  m.seq = static_cast<std::uint8_t>(in.tick & (proto::seq_modulus - 1u));
+  m.dx = fx::delta<16>(in.lead.x, in.ref.axis[0].p.plus(-(c.ref_offset[0] - c.lead_offset[0])));
+  m.dy = fx::delta<16>(in.lead.y, in.ref.axis[1].p.plus(-(c.ref_offset[1] - c.lead_offset[1])));
+  m.dvx = in.lead.vx - in.ref.axis[0].v;
+  m.dvy = in.lead.vy - in.ref.axis[1].v;
+  const proto::EncodeResult r = proto::encode(m, kScale);
+  TARGET_CHECK(r.ok());
+  return r.frame;
+}
+
+void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSource rs) {
+  const golden::Set* s = find(set_name);
+  if (s == nullptr) return;
+  const fc::ControllerConfig cfg = golden::control::controller_config(law, rs, fc::LeadSource::Vehicle);
+  const fc::ControllerInit init =
+      golden::control::controller_init(golden::control::kFollowerX0, golden::control::kFollowerY0);
+  TARGET_CHECK(g_fix.ref.configure(golden::control::kReference) == fc::ReferenceError::Ok);
+  g_fcfg = fbench::make_config(cfg, golden::control::kReference, kScale, kSelf, kLead);
+  BenchPort port_fix, port_flt;
+  Stats fixed, flt;
+  g_misses = 0;
+  g_worst = 0.0f;
+  for (int pass = 0; pass < 2; ++pass) {  // pass 1: the same steps again, per part
+    g_fix.cfg = cfg;
+    TARGET_CHECK(g_fix.vc.configure(cfg, init) == fc::ConfigError::Ok);
+    fbench::reset(g_fcfg, g_fstate, init);
+    for (std::uint32_t k = 0; k < s->count; ++k) {
+      const golden::Word* v = s->data + k * (std::size_t{s->n_in} + s->n_out);
+      const fc::ControllerInput in = golden::Codec<fc::ControllerInput>::get(v);
+      // The bench samples the reference itself; it must be the one the run recorded.
+      TARGET_CHECK(g_fix.ref.sample(in.tick).axis[0].p == in.ref.axis[0].p);
+      if (in.lead_valid) {
+        port_fix.rx = port_flt.rx = lead_frame(in, cfg);
+        port_fix.has_rx = port_flt.has_rx = true;
+      }
+      const Meas m{in.x, in.y, in.vx, in.vy};
+      const float fx_ = fbench::pos(in.x), fy_ = fbench::pos(in.y);
+      const float fvx = fbench::q16(in.vx.raw), fvy = fbench::q16(in.vy.raw);
+      if (pass == 1) {
+        static_cast<void>(fixed_step<true>(g_fix, port_fix, in.tick, m));
+        static_cast<void>(float_step(port_flt, in.tick, fx_, fy_, fvx, fvy));
+        continue;
+      }
+      std::uint32_t t = target::instr_begin();
+      const fc::ControllerOutput out = fixed_step<false>(g_fix, port_fix, in.tick, m);
+      fixed.add(target::instr_end(t));
+      t = target::instr_begin();
+      const fbench::FloatOut fo = float_step(port_flt, in.tick, fx_, fy_, fvx, fvy);
+      flt.add(target::instr_end(t));
+
+      // Same step, same answer (loose: float rounding, and the fixed law's own
+      // quantisation; the limits make both saturate at the same bounds).
+      constexpr float kTol = 2e-3f;
+      near("v_dot", k, fo.v_dot, fbench::q16(out.v_dot.raw), kTol);
+      near("omega", k, fo.omega, fbench::q16(out.omega.raw), kTol);
+      near("u", k, fo.u, fbench::q16(out.u.raw), kTol);
+      near("w", k, fo.w, fbench::q16(out.w.raw), kTol);
+      near("publish vx", k, fo.pub_vx, fbench::q16(out.publish.vx.raw), kTol);
+      near("publish vy", k, fo.pub_vy, fbench::q16(out.publish.vy.raw), kTol);
+      constexpr unsigned kModes = unsigned{fc::kLeadSubstituted} | unsigned{fc::kLowSpeed};
+      TARGET_CHECK((fo.flags & kModes) == (out.flags & kModes));
+      // Both sent one frame this step, with the same identifier and codes within 2 LSB.
+      TARGET_CHECK(port_fix.sent == k + 1 && port_flt.sent == k + 1);
+      TARGET_CHECK(port_fix.tx.id == port_flt.tx.id && port_fix.tx.len == port_flt.tx.len);
+      const std::uint64_t wa = proto::bits::load_le(port_fix.tx.data, 8), wb = proto::bits::load_le(port_flt.tx.data, 8);
+      for (unsigned field = 0; field < 4; ++field) {
+        const std::int64_t d = proto::bits::get_s(wa, 15 * field, proto::dev_bits) -
+                               proto::bits::get_s(wb, 15 * field, proto::dev_bits);
+        TARGET_CHECK(d >= -2 && d <= 2);
+      }
+      TARGET_CHECK(proto::bits::get_u(wa, 60, 4) == proto::bits::get_u(wb, 60, 4));
+    }
+  }
+  TARGET_CHECK(g_misses == 0);
+
+  target::write("step ");
+  target::write(what);
+  target::write(" fixed: ");
+  target::write_u(fixed.mean());
+  target::write(" instr, float: ");
+  target::write_u(flt.mean());
+  target::write(" instr, ratio ");
+  write_ratio(fixed.mean(), flt.mean());
+  target::write("\n");
+  target::write("range ");
+  target::write(what);
+  target::write(" instr fixed min/max ");
+  target::write_u(fixed.min);
+  target::write("/");
+  target::write_u(fixed.max);
+  target::write(", float min/max ");
+  target::write_u(flt.min);
+  target::write("/");
+  target::write_u(flt.max);
+  target::write(", worst float-vs-fixed error / tolerance ");
+  target::write_u(static_cast<std::uint32_t>(g_worst * 1000.0f));
+  target::write("/1000\n");
+  target::write("part ");
+  target::write(what);
+  target::write(" (instr means, each with 3 of region overhead): reference ");
+  target::write_u(g_parts.ref.mean());
+  target::write(", receive+decode+lead ");
+  target::write_u(g_parts.rx.mean());
+  target::write(", VehicleController::step ");
+  target::write_u(g_parts.ctrl.mean());
+  target::write(", encode+send ");
+  target::write_u(g_parts.tx.mean());
+  target::write("\n");
+  g_parts = Parts{};
+}
+
+/// The flatness transform alone (the largest single part of VehicleController::step),
+/// on the flat inputs and rates of the lf/measured run.
+void transform_alone() {
+  const golden::Set* s = find("VehicleController lf/measured closed loop");
+  if (s == nullptr) return;
+  fc::FlatnessTransform tf(golden::control::kTransform);
+  Stats st;
+  for (std::uint32_t k = 0; k < s->count; ++k) {
+    const golden::Word* v = s->data + k * (std::size_t{s->n_in} + s->n_out);
+    const fc::ControllerInput in = golden::Codec<fc::ControllerInput>::get(v);
+    const fc::ControllerOutput o = golden::Codec<fc::ControllerOutput>::get(v + s->n_in);
+    const std::uint32_t t = target::instr_begin();
+    const fc::TransformResult r = tf.step(o.u, o.w, in.vx, in.vy);
+    st.add(target::instr_end(t));
+    TARGET_CHECK(r.v_dot == o.v_dot && r.omega == o.omega);
+  }
+  target::write("part FlatnessTransform::step alone: instr ");
+  target::write_u(st.mean());
+  target::write(" (min/max ");
+  target::write_u(st.min);
+  target::write("/");
+  target::write_u(st.max);
+  target::write(")\n");
+}
+
+}  // namespace
+
+int main() {
+  // The leader-follower gain cases 1-4 differ only in the four gain values, not in the
+  // code path (LeaderFollowerLaw::step always forms the four products), so one gain
+  // case (case 4 of the fixtures) stands for all four.
+  run_case("lf/measured", "VehicleController lf/measured closed loop", fc::Law::LeaderFollower,
+           fc::RateSource::Measured);
+  run_case("lf/luenberger", "VehicleController lf/luenberger closed loop", fc::Law::LeaderFollower,
+           fc::RateSource::Luenberger);
+  run_case("lf/passive", "VehicleController lf/measured closed loop", fc::Law::LeaderFollower,
+           fc::RateSource::PassiveFilter);
+  run_case("ratefree/passive", "VehicleController ratefree/passive closed loop", fc::Law::RateFree,
+           fc::RateSource::PassiveFilter);
+  transform_alone();
+  target::write("ram sizeof(fc::VehicleController) = ");
+  target::write_u(sizeof(fc::VehicleController));
+  target::write(" bytes (budget 256), sizeof(fc::Reference) = ");
+  target::write_u(sizeof(fc::Reference));
+  target::write(" bytes; float step state ");
+  target::write_u(sizeof(fbench::FloatState));
+  target::write(" + config ");
+  target::write_u(sizeof(fbench::FloatConfig));
+  target::write(" bytes\n");
+  return target::failures() == 0 ? 0 : 1;
+}
