@@ -5,8 +5,8 @@
 // Owns the plants (RK4 unicycles), the sensors (optional noise), the actuators and the
 // clock, and is the formation's SYNC master (node 0). The per-period plant/sensor/actuator
 // logic is sim::WorldCore (host_sim/batch), shared with formation-batch. Period k:
-//   1. send SYNC(k), then SENSOR_POS (and SENSOR_VEL when the estimator is `measured`),
-//      seq = k mod 16, for every live vehicle;
+//   1. send SENSOR_POS (and SENSOR_VEL when the estimator is `measured`), seq = k mod 16,
+//      for every live vehicle, then SYNC(k);
 //   2. lockstep: wait until every live vehicle's ACTUATOR with seq = k mod 16 arrived
 //      (SYNC(k) and the sensor frames are re-sent every 100 ms while waiting; a vehicle
 //      silent for sim.vehicle_timeout_ms is declared dead);
@@ -244,7 +244,12 @@ int main(int argc, char** argv) {
       period_frames.push_back(wf);
     }
   };
+  // The io frames (sensors) go out before the formation frames (SYNC): a vehicle that
+  // sees SYNC(k) then finds its sensor sample of k already queued on its io socket, so
+  // lockstep never depends on how long a bounded wait lasts.
   auto transmit = [&]() {
+    std::stable_partition(period_frames.begin(), period_frames.end(),
+                          [](const sim::WorldFrame& wf) { return wf.bus == scenario::Bus::io; });
     for (const auto& wf : period_frames) {
       const bool ok = send(wf.bus == scenario::Bus::io ? iobus : fbus, wf.frame);
       if (ok && wf.bus == scenario::Bus::io) {

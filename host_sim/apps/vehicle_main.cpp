@@ -29,6 +29,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fixed/host_convert.hpp"
 #include "hal/linux/socketcan_port.hpp"
@@ -119,6 +120,8 @@ int main(int argc, char** argv) {
   app.add_option("--hold", timing.hold_ticks, "periods the lost lead's last deviation is held")->capture_default_str();
   app.add_option("--blend", timing.blend_ticks, "periods every lead-source switch is ramped over")->capture_default_str();
   app.add_flag("--no-substitute", no_substitute, "do not replace a lost lead by its own lead");
+  bool no_kernel_filters = false;
+  app.add_flag("--no-kernel-filters", no_kernel_filters, "receive every frame of the buses (the node ignores the rest anyway)");
   app.add_option("--log-every", log_every, "print the node's state every N periods (0: never)")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no start and end lines");
   try {
@@ -167,6 +170,28 @@ int main(int argc, char** argv) {
   hal::SocketCanPort& io = one_bus ? fsock : iosock;
 
   const auto vid = static_cast<std::uint8_t>(id);
+  if (!no_kernel_filters) {
+    // Kernel filters: only what the node uses (SYNC, its lead's and lead's lead's state,
+    // REF_CHECK from anyone) and frames claiming our number (the node counts them as
+    // spoofs), and on the io bus our own sensor frames. Everything else would wake this
+    // process for nothing: 32 vehicles x every frame of the bus, per period. The node's
+    // decisions are the same with or without them (docs/node.md).
+    auto id_of = [](proto::Kind k, std::uint8_t n) { return hal::CanFilter{proto::id_of(k, n).id, 0x7FFu, false}; };
+    std::vector<hal::CanFilter> ff{id_of(proto::Kind::sync, proto::sync_master_node),
+                                   {static_cast<std::uint32_t>(proto::Kind::ref_check) << proto::node_bits, 0x7C0u, false}};
+    for (std::uint8_t n : {cfg.lead, cfg.lead_lead}) {
+      if (n != fnode::no_vehicle) ff.push_back(id_of(proto::Kind::state_dev, n));
+    }
+    for (proto::Kind k : {proto::Kind::state_dev, proto::Kind::state_abs_pos, proto::Kind::state_abs_vel, proto::Kind::status}) {
+      ff.push_back(id_of(k, vid));
+    }
+    std::vector<hal::CanFilter> iof{id_of(proto::Kind::sensor_pos, vid), id_of(proto::Kind::sensor_vel, vid)};
+    if (one_bus) ff.insert(ff.end(), iof.begin(), iof.end());
+    if (fsock.set_filters(ff) != hal::CanStatus::ok || (!one_bus && iosock.set_filters(iof) != hal::CanStatus::ok)) {
+      std::cerr << "formation-vehicle: cannot install the kernel CAN filters\n";
+      return kNoCan;
+    }
+  }
   vehicle::CanSensor sensor(vid, fx::host::to_pos(me.initial.x), fx::host::to_pos(me.initial.y));
   vehicle::CanActuator actuator(vid, io);
   vehicle::FormationPort port(fsock, tx_faults(s, id), vid);

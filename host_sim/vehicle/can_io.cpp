@@ -223,7 +223,7 @@ bool FrameRouter::pump_one(hal::SocketCanPort& sock, bool is_formation, bool is_
         ++sync_.frames;
         if (!sync_.newest || after(m.tick, *sync_.newest)) {
           sync_.newest = m.tick;
-          sync_.last_us = clock_.now_us();
+          if (stamp_sync_) sync_.last_us = clock_.now_us();
           port_.on_sync(m.tick);
         }
         continue;
@@ -251,10 +251,9 @@ std::vector<int> FrameRouter::fds() const {
   return v;
 }
 
-void FrameRouter::wait_readable(int timeout_ms) const {
-  std::vector<pollfd> p;
-  for (int fd : fds()) p.push_back(pollfd{fd, POLLIN, 0});
-  (void)::poll(p.data(), p.size(), timeout_ms);
+bool FrameRouter::wait_readable(int timeout_ms) const {
+  pollfd p[2] = {{formation_.fd(), POLLIN, 0}, {io_.fd(), POLLIN, 0}};
+  return ::poll(p, &formation_ == &io_ ? 1 : 2, timeout_ms) > 0;
 }
 
 // ---------------------------------------------------------------- LockstepTick
@@ -262,7 +261,10 @@ void FrameRouter::wait_readable(int timeout_ms) const {
 LockstepTick::LockstepTick(FrameRouter& r, FormationPort& port, CanSensor& sensor, const TickOptions& o,
                            const std::atomic<bool>& stop) noexcept
     : router_(r), port_(port), sensor_(sensor), opt_(o), stop_(stop) {
-  start_us_ = clock_.now_us();
+  // Inside User-Mode Linux every clock_gettime is a system call (~20 us): lockstep reads
+  // the clock only while a period waits for its inputs, and measures idleness in the
+  // poll timeouts that expired (docs/simulator.md, "Speed").
+  router_.set_sync_stamps(false);
 }
 
 hal::TickStatus LockstepTick::poll(hal::Tick& out) noexcept {
@@ -270,27 +272,35 @@ hal::TickStatus LockstepTick::poll(hal::Tick& out) noexcept {
     reason_ = "CAN socket error";
     return hal::TickStatus::error;
   }
-  const std::uint64_t now = clock_.now_us();
   const SyncState& sy = router_.sync();
   if (sy.newest && (!last_ || after(*sy.newest, *last_)) && (!pending_ || *pending_ != *sy.newest)) {
     pending_ = sy.newest;
-    pending_since_us_ = now;
+    pending_since_us_.reset();
   }
   if (!pending_) return hal::TickStatus::not_yet;
+  idle_ms_ = 0;
   const std::uint32_t k = *pending_;
-  const auto waited_ms = static_cast<std::int64_t>((now - pending_since_us_) / 1000u);
-  if (!sensor_.has(k) && waited_ms < opt_.sensor_wait_ms) return hal::TickStatus::not_yet;
-  if (opt_.lead != 0) {
-    // With two buses the lead's STATE_DEV(k-1) may trail the world's SYNC(k): wait for
-    // it boundedly (counted from SYNC), but only while the lead is known to be talking.
-    const bool here = port_.has_state_for(opt_.lead, k);
-    if (!here && lead_seen_ && waited_ms < opt_.lead_wait_ms) return hal::TickStatus::not_yet;
-    if (!here && lead_seen_) ++lead_expired_;
-    lead_seen_ = here;
+  const bool sensor_here = sensor_.has(k);
+  const bool lead_here = opt_.lead == 0 || port_.has_state_for(opt_.lead, k);
+  // Waiting: only when an input is missing (the world sends the sensor frames before
+  // SYNC and a lead its state before its actuator command, so normally nothing is).
+  std::int64_t waited_ms = 0;
+  if (!sensor_here || (!lead_here && lead_seen_)) {
+    const std::uint64_t now = clock_.now_us();
+    if (!pending_since_us_) pending_since_us_ = now;
+    waited_ms = static_cast<std::int64_t>((now - *pending_since_us_) / 1000u);
+    if (!sensor_here && waited_ms < opt_.sensor_wait_ms) return hal::TickStatus::not_yet;
+    // A lead's STATE_DEV(k-1) may trail SYNC(k): wait for it boundedly (counted from
+    // SYNC), but only while the lead is known to be talking.
+    if (!lead_here && lead_seen_ && waited_ms < opt_.lead_wait_ms) return hal::TickStatus::not_yet;
+    wait_us_ += now - *pending_since_us_;
   }
-  if (!sensor_.has(k)) ++sensor_expired_;
-  wait_us_ += now - pending_since_us_;
-  sensor_.bind(k, now, true);
+  if (opt_.lead != 0) {
+    if (!lead_here && lead_seen_) ++lead_expired_;
+    lead_seen_ = lead_here;
+  }
+  if (!sensor_here) ++sensor_expired_;
+  sensor_.bind(k, static_cast<std::uint64_t>(k) * opt_.period_us, true);
   out.number = k;
   out.start_us = static_cast<std::uint64_t>(k) * opt_.period_us;
   out.missed = last_ ? k - *last_ - 1u : 0u;
@@ -307,24 +317,23 @@ hal::TickStatus LockstepTick::wait(hal::Tick& out) noexcept {
     }
     const hal::TickStatus st = poll(out);
     if (st != hal::TickStatus::not_yet) return st;
-    const std::uint64_t now = clock_.now_us();
     const SyncState& sy = router_.sync();
-    if (sy.newest && opt_.idle_timeout_ms > 0 && now - sy.last_us > static_cast<std::uint64_t>(opt_.idle_timeout_ms) * 1000u) {
+    if (sy.newest && opt_.idle_timeout_ms > 0 && idle_ms_ >= opt_.idle_timeout_ms) {
       reason_ = "no SYNC within the idle timeout (the world ended)";
       return hal::TickStatus::stopped;
     }
-    if (!sy.newest && opt_.start_timeout_ms > 0 && now - start_us_ > static_cast<std::uint64_t>(opt_.start_timeout_ms) * 1000u) {
+    if (!sy.newest && opt_.start_timeout_ms > 0 && idle_ms_ >= opt_.start_timeout_ms) {
       reason_ = "no SYNC within the start timeout";
       return hal::TickStatus::stopped;
     }
     // Sleep until a frame arrives (any frame may complete the inputs) or the bounded
     // wait for the pending period ends; never spin (UML makes every wake-up expensive).
     int timeout_ms = 200;
-    if (pending_) {
-      const auto waited = static_cast<int>((now - pending_since_us_) / 1000u);
+    if (pending_ && pending_since_us_) {
+      const auto waited = static_cast<int>((clock_.now_us() - *pending_since_us_) / 1000u);
       timeout_ms = std::max(1, (sensor_.has(*pending_) ? opt_.lead_wait_ms : opt_.sensor_wait_ms) - waited);
     }
-    router_.wait_readable(timeout_ms);
+    if (!router_.wait_readable(timeout_ms) && !pending_) idle_ms_ += timeout_ms;  // a quiet interval
   }
 }
 

@@ -180,8 +180,11 @@ class FrameRouter {
   [[nodiscard]] const SyncState& sync() const noexcept { return sync_; }
   /// File descriptors to sleep on.
   [[nodiscard]] std::vector<int> fds() const;
-  /// Block until a socket is readable or `timeout_ms` passed (-1: no limit).
-  void wait_readable(int timeout_ms) const;
+  /// Block until a socket is readable (true) or `timeout_ms` passed (false; -1: no limit).
+  bool wait_readable(int timeout_ms) const;
+  /// Whether a new SYNC's arrival time is read from the clock (SyncState::last_us);
+  /// lockstep does without (every clock read is a system call inside UML).
+  void set_sync_stamps(bool on) noexcept { stamp_sync_ = on; }
 
  private:
   bool pump_one(hal::SocketCanPort& sock, bool is_formation, bool is_io) noexcept;
@@ -192,6 +195,7 @@ class FrameRouter {
   FormationPort& port_;
   CanSensor& sensor_;
   SyncState sync_;
+  bool stamp_sync_{true};
   hal::LinuxClock clock_;
 };
 
@@ -232,8 +236,8 @@ class LockstepTick final : public hal::PeriodTick {
   hal::LinuxClock clock_;
   std::optional<std::uint32_t> last_;      // last reported tick
   std::optional<std::uint32_t> pending_;   // a new SYNC tick waiting for its inputs
-  std::uint64_t pending_since_us_{0};
-  std::uint64_t start_us_{0};
+  std::optional<std::uint64_t> pending_since_us_;  // set once the pending period has to wait
+  int idle_ms_{0};  // poll timeouts expired without a new SYNC
   bool lead_seen_{true};                   // the lead's state came in time last period
   const char* reason_{""};
   std::uint32_t sensor_expired_{0}, lead_expired_{0};
