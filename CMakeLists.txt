@@ -27,4 +27,8 @@ if(NOT FORMATION_TARGET)
 else()
   enable_testing()
   add_subdirectory(tests/target)
+  # The STM32F405 board image (docs/board.md): a Cortex-M4F part, so that preset only.
+  if(FORMATION_CPU STREQUAL "cortex-m4f")
+    add_subdirectory(firmware/board/stm32f405)
+  endif()
 endif()
