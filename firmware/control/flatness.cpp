@@ -35,7 +35,7 @@ TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx
   const std::int64_t sw = static_cast<std::int64_t>(s_.raw) * w.raw;
   fx::Accel vdot = fx::Accel::from_raw(fx::sat32(fx::shift_round64(cu + sw, 30)));  // Q46 -> Q16
   // omega = num 2^-46 * mant 2^exp in Q16: num * mant / 2^(30 - exp); 30 - exp in [44, 77]
-  fx::Rate om = fx::Rate::from_raw(fx::sat32(detail::mul_shift(cw - su, inv.mant, 30 - inv.exp)));
+  fx::Rate om = fx::Rate::from_raw(fx::sat32(detail::mul_shift_u32(cw - su, inv.mant, 30 - inv.exp)));
   if (vdot > cfg_.a_max) { vdot = cfg_.a_max; r.flags |= kAccelLimited; }
   if (vdot < -cfg_.a_max) { vdot = -cfg_.a_max; r.flags |= kAccelLimited; }
   if (om > cfg_.omega_max) { om = cfg_.omega_max; r.flags |= kOmegaLimited; }

@@ -55,9 +55,9 @@ class LuenbergerObserver {
     const std::int64_t innov = fx::sub_sat64(y.raw, p_.raw);  // Q32
     const std::int64_t gu = fx::shift_round64(static_cast<std::int64_t>(c.g.raw) * u.raw, 14);   // Q30*Q16 -> Q32
     const std::int64_t hu = fx::shift_round64(static_cast<std::int64_t>(c.h.raw) * u.raw, 14);
-    const std::int64_t hv = detail::mul_shift(v_.raw, c.h.raw, 30);
-    const std::int64_t l1i = detail::mul_shift(innov, c.l1.raw, 30);
-    const std::int64_t l2i = detail::mul_shift(innov, c.l2.raw, 20);
+    const std::int64_t hv = detail::mul_shift32(v_.raw, c.h.raw, 30);
+    const std::int64_t l1i = detail::mul_shift32(innov, c.l1.raw, 30);
+    const std::int64_t l2i = detail::mul_shift32(innov, c.l2.raw, 20);
     p_ = fx::Pos::from_raw(fx::add_sat64(p_.raw, fx::add_sat64(fx::add_sat64(hv, gu), l1i)));
     v_.raw = fx::add_sat64(v_.raw, fx::add_sat64(hu, l2i));
   }

@@ -40,9 +40,9 @@ class PassiveFilter {
   /// Never fails; saturates.
   constexpr fx::Vel step(const PassiveCoef& c, fx::Pos x, fx::Accel a_r) noexcept {
     const std::int64_t diff = fx::sub_sat64(x.raw, z_.raw);
-    z_ = fx::Pos::from_raw(fx::add_sat64(z_.raw, detail::mul_shift(diff, c.alpha.raw, 30)));
+    z_ = fx::Pos::from_raw(fx::add_sat64(z_.raw, detail::mul_shift32(diff, c.alpha.raw, 30)));
     const std::int64_t r = fx::sub_sat64(x.raw, z_.raw);
-    const std::int64_t v = fx::add_sat64(detail::mul_shift(r, c.c1.raw, 20),
+    const std::int64_t v = fx::add_sat64(detail::mul_shift32(r, c.c1.raw, 20),
                                          fx::shift_round64(static_cast<std::int64_t>(c.c2.raw) * a_r.raw, 8));
     return Hi32{v}.as<16>();
   }

@@ -38,9 +38,9 @@ class RateFreeLaw {
   constexpr fx::Accel step(const RateFreeCoef& c, fx::Dist D, const RefAxisSample& ref, fx::Pos x) noexcept {
     const fx::Dist eps = fx::delta<16>(ref.p.plus(-D), x);
     std::int64_t acc = static_cast<std::int64_t>(c.g_eps.raw) * eps.raw;              // Q32
-    acc = fx::sub_sat64(acc, detail::mul_shift(beta_.raw, c.g_beta.raw, 16));          // Q32
+    acc = fx::sub_sat64(acc, detail::mul_shift32(beta_.raw, c.g_beta.raw, 16));          // Q32
     acc = fx::add_sat64(acc, fx::shift_round64(ref.a.raw, -16));
-    beta_.raw = fx::add_sat64(detail::mul_shift(beta_.raw, c.fb.raw, 30),
+    beta_.raw = fx::add_sat64(detail::mul_shift32(beta_.raw, c.fb.raw, 30),
                               fx::shift_round64(static_cast<std::int64_t>(c.gb.raw) * eps.raw, 8));
     return Hi32{acc}.as<16>();
   }

@@ -18,12 +18,14 @@
 // Range: n < 2^32 (497 days at 100 Hz). The mantissas satisfy |V|, |A| < 2^62, so
 // |A| n^2 < 2^126 and no intermediate overflows; results saturate at the Pos/Q16
 // limits (Pos: +-2.1e9 units, e.g. 5e5 DU after 1000 TU, 1.1e7 m after 24 h at 130 m/s).
-// Cost per axis and sample: 4 wide multiplies (16 32x32 products), no division.
+// Cost per axis and sample: reference_axis() 5 wide multiplies (14 32x32 products), no
+// division; Reference::sample() at consecutive ticks: 128-bit additions (see the class).
 #pragma once
 
 #include <array>
 #include <cstdint>
 
+#include "control/wide_int.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fc {
@@ -78,26 +80,42 @@ struct RefSample {
 /// Precondition: cfg passed ReferenceConfig::validate() (rate_hz given separately).
 [[nodiscard]] RefAxisSample reference_axis(const RefAxisConfig& cfg, std::uint32_t rate_hz, std::uint32_t n) noexcept;
 
-/// The formation reference: a validated configuration and a pure `sample(tick)`.
+/// The formation reference: a validated configuration and `sample(tick)`.
+///
+/// sample() returns exactly reference_axis() of each axis (bit for bit), but cheaper:
+/// the terms that do not depend on n (V R and A R^2) are formed once in configure(),
+/// an axis with V = A = 0 is the constant x0, and the exact 128-bit numerators V n,
+/// A n and A n^2 (and A n R) of the last sampled tick are kept, so that the next tick
+/// (n + 1, the normal case: one sample per control period) costs integer additions
+///   V(n+1) = Vn + V,  A(n+1) = An + A,  A(n+1)^2 = An^2 + An + A(n+1),  A(n+1)R = AnR + AR
+/// instead of multiplies; the same n again reuses them; any other n (the first sample,
+/// a jump) is formed by multiplication as in reference_axis(). The numerators are exact integers either way,
+/// and each term is rounded once from them as before, so the result does not depend on
+/// the order of the calls. The cache makes sample() not re-entrant per instance (like
+/// every law class); instances are independent.
 class Reference {
  public:
   /// Store `cfg` if it validates; otherwise keep the previous one and return the error.
-  ReferenceError configure(const ReferenceConfig& cfg) noexcept {
-    const ReferenceError e = cfg.validate();
-    if (e == ReferenceError::Ok) cfg_ = cfg;
-    return e;
-  }
+  ReferenceError configure(const ReferenceConfig& cfg) noexcept;
   [[nodiscard]] const ReferenceConfig& config() const noexcept { return cfg_; }
-  /// Sample both axes at tick n. Cost: two reference_axis() calls.
-  [[nodiscard]] RefSample sample(std::uint32_t n) const noexcept {
-    RefSample s;
-    s.axis[0] = reference_axis(cfg_.axis[0], cfg_.rate_hz, n);
-    s.axis[1] = reference_axis(cfg_.axis[1], cfg_.rate_hz, n);
-    return s;
-  }
+  /// Sample both axes at tick n (= reference_axis per axis). Cost: see the class comment.
+  [[nodiscard]] RefSample sample(std::uint32_t n) const noexcept;
 
  private:
+  /// Exact numerators of one axis at tick `n_`, and its n-independent terms.
+  struct AxisCache {
+    detail::I128 vn{}, an{}, an2{}, anr{};  // V n, A n, A n^2, A n R
+    detail::I128 ar{};                       // A R
+    std::int64_t vv{0};                      // round(V R) in Q16 (reference_axis's vv)
+    fx::Accel a{};                           // A R^2 in Q16
+    bool constant{true};                     // V == 0 and A == 0: p = x0, v = a = 0
+  };
+  void rebuild(std::uint32_t n) const noexcept;
+
   ReferenceConfig cfg_{};
+  mutable std::array<AxisCache, 2> cache_{};
+  mutable std::uint32_t n_{0};
+  mutable bool cached_{false};  // cache_ holds the numerators of tick n_
 };
 
 }  // namespace fc

@@ -33,8 +33,8 @@ ConfigError ControllerConfig::validate() const noexcept {
 AxisState VehicleController::extrapolate(AxisState s, fx::Accel a, std::uint32_t age, fx::Coef period) noexcept {
   if (age == 0) return s;
   const std::int64_t T = static_cast<std::int64_t>(age) * period.raw;            // Q30, < 2^62
-  const std::int64_t aT = detail::mul_shift(a.raw, T, 30);                        // Q16
-  const std::int64_t dp = fx::add_sat64(detail::mul_shift(s.v.raw, T, 14),       // v T in Q32
+  const std::int64_t aT = detail::mul_shift32(T, a.raw, 30);                        // Q16
+  const std::int64_t dp = fx::add_sat64(detail::mul_shift32(T, s.v.raw, 14),       // v T in Q32
                                         detail::mul_shift(aT, T, 15));            // Q16*Q30 = Q46 -> Q32, /2
   s.p = s.p.plus(fx::Pos::from_raw(dp));
   s.v = s.v + fx::Vel::from_raw(fx::sat32(aT));

@@ -7,6 +7,9 @@
 //    below 2^127 (callers keep |a| < 2^62 for the uint64 case, documented where used).
 //  - shr_round_sat() divides by 2^s with round-half-up and saturates to int64; s in
 //    [0, 126]. mul_shift() = shr_round_sat(mul(a, b), s).
+//  - mul32(), mul_u32(), mul_shift32(), mul_shift_u32(): the same values for a 32-bit
+//    second operand, from two 32x32 products instead of four (on Cortex-M0 each is a
+//    library multiply).
 //  - Cost: four 32x32->64 multiplies, a few adds and shifts. No division, no heap,
 //    no floating point. All functions are constexpr and noexcept.
 #pragma once
@@ -30,6 +33,16 @@ struct I128 {
   I128 r;
   r.lo = (p00 & 0xFFFFFFFFu) | (mid << 32);
   r.hi = static_cast<std::int64_t>(p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32));
+  return r;
+}
+
+/// Unsigned 64 x 32 -> 96 bit product (two 32x32 products instead of four): the same
+/// value as umul128(a, b) for every b < 2^32.
+[[nodiscard]] constexpr I128 umul128_32(std::uint64_t a, std::uint32_t b) noexcept {
+  const std::uint64_t p0 = (a & 0xFFFFFFFFu) * b, p1 = (a >> 32) * b;
+  I128 r;
+  r.lo = p0 + (p1 << 32);
+  r.hi = static_cast<std::int64_t>((p1 >> 32) + (r.lo < p0 ? 1u : 0u));
   return r;
 }
 
@@ -64,6 +77,19 @@ struct I128 {
   return a < 0 ? neg(m) : m;
 }
 
+/// Exact signed product a * b for a 32-bit b (= mul(a, b), two 32x32 products).
+[[nodiscard]] constexpr I128 mul32(std::int64_t a, std::int32_t b) noexcept {
+  const std::uint32_t mb = b < 0 ? 0u - static_cast<std::uint32_t>(b) : static_cast<std::uint32_t>(b);
+  const I128 m = umul128_32(magnitude(a), mb);
+  return ((a < 0) != (b < 0)) ? neg(m) : m;
+}
+
+/// Exact product a * b for an unsigned 32-bit b (= mul_u(a, b), two 32x32 products).
+[[nodiscard]] constexpr I128 mul_u32(std::int64_t a, std::uint32_t b) noexcept {
+  const I128 m = umul128_32(magnitude(a), b);
+  return a < 0 ? neg(m) : m;
+}
+
 /// round(v / 2^s) (half up), saturated to int64. Precondition: 0 <= s <= 126 and
 /// |v| < 2^126 (so adding the rounding half cannot overflow).
 [[nodiscard]] constexpr std::int64_t shr_round_sat(I128 v, int s) noexcept {
@@ -92,6 +118,16 @@ struct I128 {
 /// round(a * b / 2^s), saturated; exact product, one rounding. 0 <= s <= 126.
 [[nodiscard]] constexpr std::int64_t mul_shift(std::int64_t a, std::int64_t b, int s) noexcept {
   return shr_round_sat(mul(a, b), s);
+}
+
+/// round(a * b / 2^s) for a 32-bit b: the same value as mul_shift(a, b, s), cheaper.
+[[nodiscard]] constexpr std::int64_t mul_shift32(std::int64_t a, std::int32_t b, int s) noexcept {
+  return shr_round_sat(mul32(a, b), s);
+}
+
+/// round(a * b / 2^s) for an unsigned 32-bit b: the same value as mul_shift(a, b, s).
+[[nodiscard]] constexpr std::int64_t mul_shift_u32(std::int64_t a, std::uint32_t b, int s) noexcept {
+  return shr_round_sat(mul_u32(a, b), s);
 }
 
 }  // namespace fc::detail

@@ -72,6 +72,27 @@ TEST(Reference, WideIntMatchesInt128) {
   }
 }
 
+// The 32-bit-operand products (two 32x32 products) are the same numbers as the
+// general ones, for every 64-bit a, including the extremes of both operands.
+TEST(Reference, WideIntThirtyTwoBitOperandsMatchGeneral) {
+  std::mt19937_64 rng(control_test::test_seed("Reference.WideIntThirtyTwoBitOperandsMatchGeneral"));
+  const std::int64_t edge_a[] = {0, 1, -1, INT64_MAX, INT64_MIN + 1, INT64_MIN, std::int64_t{1} << 62};
+  const std::int32_t edge_b[] = {0, 1, -1, INT32_MAX, INT32_MIN, INT32_MIN + 1};
+  for (int i = 0; i < 40000; ++i) {
+    const std::int64_t a = i < 42 ? edge_a[i % 7] : static_cast<std::int64_t>(rng()) >> (rng() % 63);
+    const std::int32_t b = i < 42 ? edge_b[i / 7] : static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()) >> (rng() % 32));
+    const auto ub = static_cast<std::uint32_t>(rng() >> (rng() % 33));
+    const int s = static_cast<int>(rng() % 127);
+    const fc::detail::I128 g = fc::detail::mul(a, b), q = fc::detail::mul32(a, b);
+    CHECK(g.lo == q.lo && g.hi == q.hi);
+    const fc::detail::I128 gu = fc::detail::mul_u(a, ub), qu = fc::detail::mul_u32(a, ub);
+    CHECK(gu.lo == qu.lo && gu.hi == qu.hi);
+    // |a b| < 2^95: inside shr_round_sat's |v| < 2^126 for every s
+    CHECK_EQUAL(fc::detail::mul_shift(a, b, s), fc::detail::mul_shift32(a, b, s));
+    CHECK_EQUAL(fc::detail::mul_shift(a, static_cast<std::int64_t>(ub), s), fc::detail::mul_shift_u32(a, ub, s));
+  }
+}
+
 TEST(Reference, PaperTrajectoryOver1000TU) {
   // x_r = t^2/2 + t/2 at 100 Hz up to 1000 TU (x_r ~ 5e5 DU).
   const design::ReferenceParams rp{{0, 0}, {0.5, 0}, {1, 0}};
@@ -155,4 +176,70 @@ TEST(Reference, ExtremesSaturateInsteadOfWrapping) {
   fc::Reference r;
   CHECK(r.configure(bad) == fc::ReferenceError::MantissaTooLarge);
   CHECK(r.config().rate_hz == 100);  // previous (default) configuration kept
+}
+
+namespace {
+void check_same(const fc::Reference& r, std::uint32_t n) {
+  const fc::RefSample s = r.sample(n);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const fc::RefAxisSample e = fc::reference_axis(r.config().axis[i], r.config().rate_hz, n);
+    CHECK(s.axis[i].p == e.p);
+    CHECK(s.axis[i].v == e.v);
+    CHECK(s.axis[i].a == e.a);
+  }
+}
+}  // namespace
+
+// Reference::sample's cache (incremental numerators at n + 1, n-independent terms
+// formed once, constant axes) must give reference_axis() bit for bit, whatever the
+// order of the calls: consecutive runs, repeats, jumps back and forth, the 2^32 wrap,
+// extreme mantissas (saturating) and reconfiguration.
+TEST(Reference, SampleEqualsReferenceAxisInAnyCallOrder) {
+  std::mt19937_64 rng(control_test::test_seed("Reference.SampleEqualsReferenceAxisInAnyCallOrder"));
+  constexpr std::int64_t lim = (std::int64_t{1} << 62) - 1;
+  for (int i = 0; i < 300; ++i) {
+    fc::ReferenceConfig cfg;
+    cfg.rate_hz = 1 + static_cast<std::uint32_t>(rng() % 10000);
+    for (auto& a : cfg.axis) {
+      a.x0 = fx::Pos::from_raw(static_cast<std::int64_t>(rng()));
+      const int kind = static_cast<int>(rng() % 4);  // 0: constant axis, 3: extremes
+      a.v_tick = kind == 0 ? 0 : (kind == 3 ? (rng() % 2 ? lim : -lim) : static_cast<std::int64_t>(rng()) >> 2);
+      a.a_tick = kind == 0 ? 0 : (kind == 3 ? (rng() % 2 ? lim : -lim) : static_cast<std::int64_t>(rng()) >> 2);
+      a.v_frac = static_cast<std::int8_t>(32 + rng() % 89);
+      a.a_frac = static_cast<std::int8_t>(32 + rng() % 89);
+    }
+    fc::Reference r;
+    CHECK(r.configure(cfg) == fc::ReferenceError::Ok);
+    std::uint32_t n = static_cast<std::uint32_t>(rng());
+    if (i % 10 == 0) n = 0xFFFFFFFFu - static_cast<std::uint32_t>(rng() % 50);  // run across the wrap
+    for (int k = 0; k < 100; ++k) {
+      check_same(r, n);
+      const int step = static_cast<int>(rng() % 10);
+      if (step < 7) {
+        ++n;  // the normal case
+      } else if (step == 7) {
+        // repeat
+      } else if (step == 8) {
+        n -= static_cast<std::uint32_t>(rng() % 1000);
+      } else {
+        n = static_cast<std::uint32_t>(rng());
+      }
+    }
+  }
+  // Reconfiguring drops the cache: the next consecutive tick uses the new polynomial.
+  fc::Reference r;
+  fc::ReferenceConfig a;
+  a.axis[0].v_tick = 12345;
+  fc::ReferenceConfig b = a;
+  b.axis[0].v_tick = -777;
+  b.axis[0].a_tick = 99;
+  CHECK(r.configure(a) == fc::ReferenceError::Ok);
+  check_same(r, 41);
+  CHECK(r.configure(b) == fc::ReferenceError::Ok);
+  check_same(r, 42);
+  // A failed configure keeps the polynomial and the cache.
+  fc::ReferenceConfig bad = b;
+  bad.rate_hz = 0;
+  CHECK(r.configure(bad) == fc::ReferenceError::RateOutOfRange);
+  check_same(r, 43);
 }
