@@ -16,14 +16,18 @@ namespace proto::bits {
 /// The first `len` bytes of `d` as a little-endian word; bytes at index >= len are
 /// ignored (a received frame's unused bytes may hold anything).
 [[nodiscard]] constexpr std::uint64_t load_le(const std::array<std::uint8_t, 8>& d, std::uint8_t len) noexcept {
-  std::uint64_t w = 0;
-  for (unsigned j = 0; j < 8u && j < len; ++j) w |= std::uint64_t{d[j]} << (8u * j);
-  return w;
+  // Two 32-bit halves: the same word, without a 64-bit shift per byte (Cortex-M).
+  std::uint32_t lo = 0, hi = 0;
+  for (unsigned j = 0; j < 4u && j < len; ++j) lo |= std::uint32_t{d[j]} << (8u * j);
+  for (unsigned j = 4; j < 8u && j < len; ++j) hi |= std::uint32_t{d[j]} << (8u * (j - 4u));
+  return (std::uint64_t{hi} << 32) | lo;
 }
 
 /// Store the low `len` bytes of `w` into `d`; bytes at index >= len are zeroed.
 constexpr void store_le(std::uint64_t w, std::array<std::uint8_t, 8>& d, std::uint8_t len) noexcept {
-  for (unsigned j = 0; j < 8u; ++j) d[j] = j < len ? static_cast<std::uint8_t>(w >> (8u * j)) : std::uint8_t{0};
+  const auto lo = static_cast<std::uint32_t>(w), hi = static_cast<std::uint32_t>(w >> 32);
+  for (unsigned j = 0; j < 4u; ++j) d[j] = j < len ? static_cast<std::uint8_t>(lo >> (8u * j)) : std::uint8_t{0};
+  for (unsigned j = 4; j < 8u; ++j) d[j] = j < len ? static_cast<std::uint8_t>(hi >> (8u * (j - 4u))) : std::uint8_t{0};
 }
 
 [[nodiscard]] constexpr std::uint64_t mask(unsigned len) noexcept {

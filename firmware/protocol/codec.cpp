@@ -16,10 +16,13 @@ using bits::put_s;
 constexpr std::uint64_t seq_of(std::uint8_t s) noexcept { return s & (seq_modulus - 1u); }
 
 /// Round a Q16 raw value to a wire code with `frac` fraction bits and clamp it to
-/// +-limit; sets `flag` in `clamped` when clamping happened.
-constexpr std::int64_t to_code(std::int32_t raw16, int frac, std::int32_t limit, std::uint8_t flag,
+/// +-limit; sets `flag` in `clamped` when clamping happened. In 32 bits: for a shift
+/// s = 16 - frac in [0, 16] the rounded value (v >> s) + bit s-1 fits int32, and is the
+/// same number fx::shift_round64 forms in 64 bits.
+constexpr std::int32_t to_code(std::int32_t raw16, int frac, std::int32_t limit, std::uint8_t flag,
                                std::uint8_t& clamped) noexcept {
-  const std::int64_t c = fx::shift_round64(raw16, fx::Dist::frac_bits - frac);
+  const int sh = fx::Dist::frac_bits - frac;
+  const std::int32_t c = sh <= 0 ? raw16 : (raw16 >> sh) + ((raw16 >> (sh - 1)) & 1);
   if (c > limit) {
     clamped = static_cast<std::uint8_t>(clamped | flag);
     return limit;
@@ -31,9 +34,10 @@ constexpr std::int64_t to_code(std::int32_t raw16, int frac, std::int32_t limit,
   return c;
 }
 
-/// Inverse of to_code for |code| <= limit + 1 < 2^30 (no overflow for frac <= 16).
+/// Inverse of to_code for |code| <= limit + 1 < 2^30 (no overflow for frac <= 16):
+/// code * 2^(16 - frac), formed modulo 2^32 like the int32 result it is narrowed to.
 constexpr std::int32_t from_code(std::int64_t code, int frac) noexcept {
-  return static_cast<std::int32_t>(code * (std::int64_t{1} << (fx::Dist::frac_bits - frac)));
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(code) << (fx::Dist::frac_bits - frac));
 }
 
 constexpr bool at_limit(std::int64_t code, std::int32_t limit) noexcept { return code == limit || code == -limit; }
