@@ -243,8 +243,6 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
     for (std::uint32_t k = 0; k < s->count; ++k) {
       const golden::Word* v = s->data + k * (std::size_t{s->n_in} + s->n_out);
       const fc::ControllerInput in = golden::Codec<fc::ControllerInput>::get(v);
-      // The bench samples the reference itself; it must be the one the run recorded.
-      TARGET_CHECK(g_fix.ref.sample(in.tick).axis[0].p == in.ref.axis[0].p);
       if (in.lead_valid) {
         port_fix.rx = port_flt.rx = lead_frame(in, cfg);
         port_fix.has_rx = port_flt.has_rx = true;
@@ -257,12 +255,18 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
         static_cast<void>(float_step(port_flt, in.tick, fx_, fy_, fvx, fvy));
         continue;
       }
+      // (The steps sample the reference at consecutive ticks, as a node does; checks
+      // that sample the same tick again come after them.)
       std::uint32_t t = target::instr_begin();
       const fc::ControllerOutput out = fixed_step<false>(g_fix, port_fix, in.tick, m);
       fixed.add(target::instr_end(t));
       t = target::instr_begin();
       const fbench::FloatOut fo = float_step(port_flt, in.tick, fx_, fy_, fvx, fvy);
       flt.add(target::instr_end(t));
+      // The bench samples the reference itself; it must be the one the run recorded.
+      const fc::RefSample again = g_fix.ref.sample(in.tick);
+      TARGET_CHECK(again.axis[0].p == in.ref.axis[0].p && again.axis[0].v == in.ref.axis[0].v &&
+                   again.axis[1].p == in.ref.axis[1].p && again.axis[0].a == in.ref.axis[0].a);
 
       // Same step, same answer (loose: float rounding, and the fixed law's own
       // quantisation; the limits make both saturate at the same bounds).

@@ -5,6 +5,7 @@
 #include "step_float.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 #include "protocol/bits.hpp"
 
@@ -19,7 +20,18 @@ float pow2f(int e) noexcept {
   return r;
 }
 
-float i64f(std::int64_t v, int frac) noexcept { return static_cast<float>(v) * pow2f(-frac); }
+/// v * 2^-frac. Through 32-bit halves: libgcc's int64 -> float conversion on ARMv6-M
+/// goes through double, and this image uses single precision only.
+float i64f(std::int64_t v, int frac) noexcept {
+  float f = 0.0f;
+  if (v >= INT32_MIN && v <= INT32_MAX) {
+    f = static_cast<float>(static_cast<std::int32_t>(v));
+  } else {
+    f = static_cast<float>(static_cast<std::int32_t>(v >> 32)) * 4294967296.0f +
+        static_cast<float>(static_cast<std::uint32_t>(v));
+  }
+  return f * pow2f(-frac);
+}
 
 float clampf(float v, float lim, std::uint8_t bit, std::uint8_t& flags) noexcept {
   if (v > lim) {
