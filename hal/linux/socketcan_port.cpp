@@ -8,6 +8,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -62,7 +63,16 @@ SocketCanPort& SocketCanPort::operator=(SocketCanPort&& other) noexcept {
   state_ = other.state_;
   counters_ = other.counters_;
   std::memcpy(ifname_, other.ifname_, sizeof ifname_);
+  batch_ = other.batch_;
+  drained_ = other.drained_;
+  batch_n_ = other.batch_n_;
+  batch_i_ = other.batch_i_;
+  std::memcpy(batch_raw_, other.batch_raw_, sizeof batch_raw_);
+  std::memcpy(batch_len_, other.batch_len_, sizeof batch_len_);
+  std::memcpy(batch_drops_, other.batch_drops_, sizeof batch_drops_);
+  std::memcpy(batch_has_drops_, other.batch_has_drops_, sizeof batch_has_drops_);
   other.fd_ = -1;
+  other.batch_n_ = other.batch_i_ = 0;
   return *this;
 }
 
@@ -91,6 +101,9 @@ CanStatus SocketCanPort::open(const char* ifname, const SocketCanOptions& option
     return CanStatus::io_error;
   }
   int err = 0;
+  batch_ = options.batch_receive;
+  batch_n_ = batch_i_ = 0;
+  drained_ = false;
   const int loopback = options.loopback ? 1 : 0;
   const int own = options.receive_own ? 1 : 0;
   const int one = 1;
@@ -174,35 +187,26 @@ CanStatus SocketCanPort::receive(CanFrame& out) noexcept {
 
   for (int i = 0; i < max_error_frames_per_receive; ++i) {
     can_frame k{};
-    iovec iov{&k, sizeof k};
-    alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(std::uint32_t))> control{};
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control.data();
-    msg.msg_controllen = control.size();
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) return CanStatus::empty;
-      if (errno == EINTR) continue;
+    unsigned char raw[16];
+    long n = 0;
+    std::uint32_t drops = 0;
+    bool has_drops = false;
+    const int got = next_raw(raw, n, drops, has_drops);
+    if (got == 0) return CanStatus::empty;
+    if (got < 0) {
       last_errno_ = errno;
       if (errno == ENETDOWN) return CanStatus::not_ready;
       return CanStatus::io_error;
     }
-    if (n != static_cast<ssize_t>(sizeof k)) {  // CAN FD frame on an FD interface: not ours
+    if (n != static_cast<long>(sizeof k)) {  // CAN FD frame on an FD interface: not ours
       ++counters_.rx_errors;
       continue;
     }
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
-        std::uint32_t drops = 0;
-        std::memcpy(&drops, CMSG_DATA(c), sizeof drops);
-        if (drops != drops_seen_) {
-          counters_.rx_lost += drops - drops_seen_;  // the kernel counter wraps like ours
-          drops_seen_ = drops;
-          overrun_pending_ = true;
-        }
-      }
+    std::memcpy(&k, raw, sizeof k);
+    if (has_drops && drops != drops_seen_) {
+      counters_.rx_lost += drops - drops_seen_;  // the kernel counter wraps like ours
+      drops_seen_ = drops;
+      overrun_pending_ = true;
     }
     if ((k.can_id & err_flag) != 0u) {
       std::uint8_t data[8];
@@ -228,6 +232,125 @@ CanStatus SocketCanPort::receive(CanFrame& out) noexcept {
     return CanStatus::ok;
   }
   return CanStatus::empty;  // only error frames were queued; they were all applied
+}
+
+static_assert(sizeof(can_frame) == 16, "raw frame buffers are 16 bytes");
+
+int SocketCanPort::next_raw(unsigned char (&raw)[16], long& len, std::uint32_t& drops, bool& has_drops) noexcept {
+  auto parse = [](msghdr& msg, std::uint32_t& d, bool& has) {
+    has = false;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+        std::memcpy(&d, CMSG_DATA(c), sizeof d);
+        has = true;
+      }
+    }
+  };
+  if (!batch_) {
+    iovec iov{raw, sizeof raw};
+    alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(std::uint32_t))> control{};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control.data();
+    msg.msg_controllen = control.size();
+    for (;;) {
+      const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
+        return -1;
+      }
+      len = n;
+      parse(msg, drops, has_drops);
+      return 1;
+    }
+  }
+  if (batch_i_ == batch_n_) {
+    if (drained_) {  // the last read found the queue empty after its frames
+      drained_ = false;
+      return 0;
+    }
+    mmsghdr m[rx_batch]{};
+    iovec iov[rx_batch];
+    alignas(cmsghdr) char control[rx_batch][CMSG_SPACE(sizeof(std::uint32_t))]{};
+    for (int i = 0; i < rx_batch; ++i) {
+      iov[i] = iovec{batch_raw_[i], sizeof batch_raw_[i]};
+      m[i].msg_hdr.msg_iov = &iov[i];
+      m[i].msg_hdr.msg_iovlen = 1;
+      m[i].msg_hdr.msg_control = control[i];
+      m[i].msg_hdr.msg_controllen = sizeof control[i];
+    }
+    int r;
+    do {
+      r = ::recvmmsg(fd_, m, rx_batch, MSG_DONTWAIT, nullptr);
+    } while (r < 0 && errno == EINTR);
+    if (r < 0) return (errno == EAGAIN || errno == EWOULDBLOCK) ? 0 : -1;
+    for (int i = 0; i < r; ++i) {
+      batch_len_[i] = static_cast<long>(m[i].msg_len);
+      parse(m[i].msg_hdr, batch_drops_[i], batch_has_drops_[i]);
+    }
+    batch_n_ = r;
+    batch_i_ = 0;
+    drained_ = r < rx_batch;
+    if (r == 0) {
+      drained_ = false;
+      return 0;
+    }
+  }
+  const int i = batch_i_++;
+  std::memcpy(raw, batch_raw_[i], sizeof raw);
+  len = batch_len_[i];
+  drops = batch_drops_[i];
+  has_drops = batch_has_drops_[i];
+  return 1;
+}
+
+CanStatus SocketCanPort::send_many(std::span<const CanFrame> frames, std::size_t& sent) noexcept {
+  sent = 0;
+  constexpr std::size_t chunk = 32;
+  while (sent < frames.size()) {
+    const std::size_t n = std::min(chunk, frames.size() - sent);
+    if (!is_valid(frames[sent])) return CanStatus::invalid_frame;
+    if (fd_ < 0) {
+      ++counters_.tx_errors;
+      return CanStatus::not_ready;
+    }
+    if (state_ == CanState::bus_off) {
+      ++counters_.tx_errors;
+      return CanStatus::bus_off;
+    }
+    can_frame k[chunk];
+    iovec iov[chunk];
+    mmsghdr m[chunk]{};
+    std::size_t valid = 0;
+    for (; valid < n && is_valid(frames[sent + valid]); ++valid) {
+      k[valid] = to_kernel(frames[sent + valid]);
+      iov[valid] = iovec{&k[valid], sizeof k[valid]};
+      m[valid].msg_hdr.msg_iov = &iov[valid];
+      m[valid].msg_hdr.msg_iovlen = 1;
+    }
+    int r;
+    do {
+      r = ::sendmmsg(fd_, m, static_cast<unsigned>(valid), MSG_DONTWAIT);
+    } while (r < 0 && errno == EINTR);
+    if (r > 0) {
+      sent += static_cast<std::size_t>(r);
+      counters_.tx_frames += static_cast<std::uint32_t>(r);
+      if (static_cast<std::size_t>(r) < valid) continue;  // the rest: again (reports the error)
+      if (valid < n) return CanStatus::invalid_frame;
+      continue;
+    }
+    last_errno_ = r < 0 ? errno : EIO;
+    if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+      ++counters_.tx_would_block;
+      return CanStatus::tx_full;
+    }
+    ++counters_.tx_errors;
+    if (r < 0 && (errno == ENETDOWN || errno == ENXIO || errno == ENODEV)) return CanStatus::not_ready;
+    return CanStatus::io_error;
+  }
+  return CanStatus::ok;
 }
 
 CanStatus SocketCanPort::set_filters(std::span<const CanFilter> filters) noexcept {

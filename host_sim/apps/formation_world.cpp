@@ -120,7 +120,9 @@ int main(int argc, char** argv) {
   buses[0].name = s.bus.formation;
   if (buses.size() > 1) buses[1].name = s.bus.io;
   for (auto& b : buses) {
-    const hal::CanStatus st = b.port.open(b.name.c_str());
+    hal::SocketCanOptions o;
+    o.batch_receive = true;  // one system call per drain (docs/hal.md): UML makes each dear
+    const hal::CanStatus st = b.port.open(b.name.c_str(), o);
     if (st != hal::CanStatus::ok) {
       std::cerr << "formation-world: cannot open " << b.name << ": " << hal::to_string(st) << '\n';
       return 4;
@@ -250,12 +252,26 @@ int main(int argc, char** argv) {
   auto transmit = [&]() {
     std::stable_partition(period_frames.begin(), period_frames.end(),
                           [](const sim::WorldFrame& wf) { return wf.bus == scenario::Bus::io; });
-    for (const auto& wf : period_frames) {
-      const bool ok = send(wf.bus == scenario::Bus::io ? iobus : fbus, wf.frame);
-      if (ok && wf.bus == scenario::Bus::io) {
-        const auto pid = proto::parse_id(wf.frame.id, wf.frame.extended);
-        summary.frames(*s.index_of(pid.node)).sensor_tx++;
+    // Each run of frames for one socket goes out with one system call (sendmmsg); what
+    // did not fit is sent frame by frame with the retrying send().
+    std::vector<hal::CanFrame> run;
+    for (std::size_t i = 0; i < period_frames.size();) {
+      Bus& b = period_frames[i].bus == scenario::Bus::io ? iobus : fbus;
+      std::size_t j = i;
+      run.clear();
+      while (j < period_frames.size() && &(period_frames[j].bus == scenario::Bus::io ? iobus : fbus) == &b) {
+        run.push_back(period_frames[j++].frame);
       }
+      std::size_t sent = 0;
+      (void)b.port.send_many(run, sent);
+      for (std::size_t m = 0; m < run.size(); ++m) {
+        const bool ok = m < sent ? (blog.write(t_now, b.name, run[m]), true) : send(b, run[m]);
+        if (ok && period_frames[i + m].bus == scenario::Bus::io) {
+          const auto pid = proto::parse_id(run[m].id, run[m].extended);
+          summary.frames(*s.index_of(pid.node)).sensor_tx++;
+        }
+      }
+      i = j;
     }
   };
 
@@ -313,10 +329,14 @@ int main(int argc, char** argv) {
     }
   };
 
-  auto wait_readable = [&](int ms) {
-    std::vector<pollfd> fds;
-    for (auto& b : buses) fds.push_back({b.port.fd(), POLLIN, 0});
-    poll(fds.data(), fds.size(), ms);
+  // io_only: sleep on the io bus alone (lockstep waits for ACTUATOR frames; the formation
+  // frames are drained with them, so each one need not wake the world: inside UML every
+  // wake-up costs a few system calls of ~20 us each).
+  auto wait_readable = [&](int ms, bool io_only = false) {
+    pollfd fds[2];
+    nfds_t n = 0;
+    for (std::size_t i = io_only ? buses.size() - 1 : 0; i < buses.size(); ++i) fds[n++] = {buses[i].port.fd(), POLLIN, 0};
+    return poll(fds, n, ms) > 0;
   };
 
   report(std::string("formation-world: ") + s.name + ", " + std::to_string(v.size()) + " vehicles, " +
@@ -376,8 +396,10 @@ int main(int argc, char** argv) {
         wait_readable(static_cast<int>(left));
       }
     } else {
-      const auto t_start = Clock::now();
-      auto last_send = t_start;
+      // Time is counted in the poll timeouts that expired with nothing to read (no clock
+      // reads: inside UML each is a system call): the vehicle timeout and the re-send
+      // interval are then at least as long as stated, longer only while frames trickle in.
+      int quiet_ms = 0, last_send_ms = 0;
       // Tick 0 also covers process start-up: allow 10x the timeout for it.
       const int limit_ms = k == 0 ? 10 * timeout_ms : timeout_ms;
       for (;;) {
@@ -391,9 +413,7 @@ int main(int argc, char** argv) {
           pump();
           break;
         }
-        const auto now = Clock::now();
-        const auto waited = std::chrono::duration_cast<std::chrono::milliseconds>(now - t_start).count();
-        if (waited >= limit_ms) {
+        if (quiet_ms >= limit_ms) {
           for (std::size_t i = 0; i < v.size(); ++i) {
             if (v[i].alive && !core.command_fresh(i)) {
               v[i].alive = false;
@@ -404,11 +424,11 @@ int main(int argc, char** argv) {
           }
           break;
         }
-        if (now - last_send > std::chrono::milliseconds(100)) {
+        if (quiet_ms - last_send_ms >= 100) {
           transmit();  // the same SYNC(k) and sensor sample again
-          last_send = now;
+          last_send_ms = quiet_ms;
         }
-        wait_readable(10);
+        if (!wait_readable(10, true)) quiet_ms += 10;
       }
     }
     coast_dead();
@@ -445,7 +465,7 @@ int main(int argc, char** argv) {
   const auto ct = summary.convergence_time();
   char line[256];
   std::snprintf(line, sizeof line,
-                "result: %s, min separation %.4f DU, max |vdot| %.3f DU/TU^2, max |omega| %.1f deg/TU, wall %.1f s",
+                "result: %s, min separation %.4f DU, max |vdot| %.3f DU/TU^2, max |omega| %.1f deg/TU, wall %.3f s",
                 ct ? ("converged at t = " + std::to_string(*ct).substr(0, 5) + " TU").c_str() : "NOT converged",
                 summary.min_separation(), summary.max_abs_vdot(), summary.max_abs_omega() * 57.29577951308232,
                 std::chrono::duration<double>(Clock::now() - wall0).count());

@@ -78,7 +78,9 @@ vehicle::TxFaults tx_faults(const scenario::Scenario& s, int id) {
 std::string vehicle_name(std::uint8_t v) { return v == fnode::no_vehicle ? "none" : "V" + std::to_string(v); }
 
 bool open_port(hal::SocketCanPort& p, const std::string& ifname) {
-  const hal::CanStatus st = p.open(ifname.c_str());
+  hal::SocketCanOptions o;
+  o.batch_receive = true;  // one system call per drain of the socket (docs/hal.md)
+  const hal::CanStatus st = p.open(ifname.c_str(), o);
   if (st == hal::CanStatus::ok) return true;
   std::cerr << "formation-vehicle: cannot open CAN interface '" << ifname << "': " << hal::to_string(st);
   if (st == hal::CanStatus::no_device) {

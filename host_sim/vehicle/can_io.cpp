@@ -240,8 +240,17 @@ bool FrameRouter::pump_one(hal::SocketCanPort& sock, bool is_formation, bool is_
 
 bool FrameRouter::pump() noexcept {
   const bool one_bus = &formation_ == &io_;
-  if (!pump_one(formation_, true, one_bus)) return false;
-  if (!one_bus && !pump_one(io_, false, true)) return false;
+  // Guided: read only the sockets the last wait_readable() found readable (a read of an
+  // empty socket is a wasted system call); a socket that was read waits for the next
+  // wait_readable() to be read again.
+  if (!guided_ || readable_[0]) {
+    readable_[0] = false;
+    if (!pump_one(formation_, true, one_bus)) return false;
+  }
+  if (!one_bus && (!guided_ || readable_[1])) {
+    readable_[1] = false;
+    if (!pump_one(io_, false, true)) return false;
+  }
   return true;
 }
 
@@ -251,9 +260,14 @@ std::vector<int> FrameRouter::fds() const {
   return v;
 }
 
-bool FrameRouter::wait_readable(int timeout_ms) const {
+bool FrameRouter::wait_readable(int timeout_ms) noexcept {
   pollfd p[2] = {{formation_.fd(), POLLIN, 0}, {io_.fd(), POLLIN, 0}};
-  return ::poll(p, &formation_ == &io_ ? 1 : 2, timeout_ms) > 0;
+  const int r = ::poll(p, &formation_ == &io_ ? 1 : 2, timeout_ms);
+  // POLLERR and the like count as readable: the read reports the error.
+  readable_[0] = r > 0 && p[0].revents != 0;
+  readable_[1] = r > 0 && p[1].revents != 0;
+  if (r < 0) readable_[0] = readable_[1] = true;  // EINTR: look at both
+  return r > 0;
 }
 
 // ---------------------------------------------------------------- LockstepTick
@@ -265,6 +279,7 @@ LockstepTick::LockstepTick(FrameRouter& r, FormationPort& port, CanSensor& senso
   // the clock only while a period waits for its inputs, and measures idleness in the
   // poll timeouts that expired (docs/simulator.md, "Speed").
   router_.set_sync_stamps(false);
+  router_.set_guided(true);
 }
 
 hal::TickStatus LockstepTick::poll(hal::Tick& out) noexcept {

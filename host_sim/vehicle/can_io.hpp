@@ -181,7 +181,10 @@ class FrameRouter {
   /// File descriptors to sleep on.
   [[nodiscard]] std::vector<int> fds() const;
   /// Block until a socket is readable (true) or `timeout_ms` passed (false; -1: no limit).
-  bool wait_readable(int timeout_ms) const;
+  bool wait_readable(int timeout_ms) noexcept;
+  /// Guided pumping (lockstep): pump() reads only the sockets the last wait_readable()
+  /// reported readable, once each. Off (default): pump() reads every socket.
+  void set_guided(bool on) noexcept { guided_ = on; }
   /// Whether a new SYNC's arrival time is read from the clock (SyncState::last_us);
   /// lockstep does without (every clock read is a system call inside UML).
   void set_sync_stamps(bool on) noexcept { stamp_sync_ = on; }
@@ -196,6 +199,8 @@ class FrameRouter {
   CanSensor& sensor_;
   SyncState sync_;
   bool stamp_sync_{true};
+  bool guided_{false};
+  bool readable_[2]{true, true};
   hal::LinuxClock clock_;
 };
 

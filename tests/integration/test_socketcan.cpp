@@ -235,9 +235,11 @@ TEST(SocketCan, FdsCanBePolledTogether) {
   LONGS_EQUAL(0x42, got.id);
 }
 
-TEST(SocketCan, OverrunIsReportedAndEveryFrameIsAccountedFor) {
+namespace {
+void overrun_case(SocketCanPort& a, SocketCanPort& b, bool batch) {
   SocketCanPort slow;
   hal::SocketCanOptions o;
+  o.batch_receive = batch;
   o.receive_buffer_bytes = 4096;  // the kernel doubles it and enforces a minimum
   open_ok(slow, "vcan0", o);
   constexpr std::uint32_t n = 3000;
@@ -297,6 +299,51 @@ TEST(SocketCan, OverrunIsReportedAndEveryFrameIsAccountedFor) {
   CHECK(overrun_reports >= 1);
   LONGS_EQUAL(overrun_reports, c.overruns);
   LONGS_EQUAL(n + 1, received + c.rx_lost);  // every frame is either delivered or counted lost
+}
+}  // namespace
+
+TEST(SocketCan, OverrunIsReportedAndEveryFrameIsAccountedFor) { overrun_case(a, b, false); }
+
+// The same with batched reads (recvmmsg): the drop counter rides on each frame of a batch.
+TEST(SocketCan, BatchedReceiveReportsOverrunsAlike) { overrun_case(a, b, true); }
+
+TEST(SocketCan, BatchedReceiveDeliversEveryFrameInOrder) {
+  SocketCanPort c;
+  hal::SocketCanOptions o;
+  o.batch_receive = true;
+  open_ok(c, "vcan0", o);
+  constexpr int n = 3 * SocketCanPort::rx_batch + 5;  // several full batches and a short one
+  std::array<CanFrame, n> out{};
+  for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = make(0x200u + static_cast<std::uint32_t>(i), 8, static_cast<std::uint8_t>(i));
+  std::size_t sent = 0;
+  CHECK(a.send_many(out, sent) == CanStatus::ok);  // one sendmmsg per 32 frames
+  LONGS_EQUAL(n, sent);
+  LONGS_EQUAL(n, a.counters().tx_frames);
+  CHECK(readable(c.fd(), wait_ms));
+  for (int i = 0; i < n; ++i) {
+    CanFrame got;
+    CHECK(receive_wait(c, got) == CanStatus::ok);
+    CHECK(got == out[static_cast<std::size_t>(i)]);
+  }
+  CanFrame got;
+  CHECK(c.receive(got) == CanStatus::empty);  // the short batch said: nothing more queued
+  // A frame that comes later is not lost: at most one more empty, then it.
+  CHECK(send_wait(a, make(0x2FF, 1, 9)) == CanStatus::ok);
+  CHECK(receive_wait(c, got) == CanStatus::ok);
+  LONGS_EQUAL(0x2FF, got.id);
+  LONGS_EQUAL(n + 1, c.counters().rx_frames);
+}
+
+TEST(SocketCan, SendManyStopsAtAnInvalidFrame) {
+  std::array<CanFrame, 3> f{make(0x10, 1, 1), make(0x11, 1, 2), make(0x12, 1, 3)};
+  f[1].len = 9;  // invalid
+  std::size_t sent = 9;
+  CHECK(a.send_many(f, sent) == CanStatus::invalid_frame);
+  LONGS_EQUAL(1, sent);
+  CanFrame got;
+  CHECK(receive_wait(b, got) == CanStatus::ok);
+  LONGS_EQUAL(0x10, got.id);
+  CHECK(b.receive(got) == CanStatus::empty);
 }
 
 TEST(SocketCan, ErrorFramesAreClassified) {

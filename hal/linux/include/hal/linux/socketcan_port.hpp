@@ -27,6 +27,13 @@
 // Cost: one system call per send()/receive() (receive: one more per error frame
 // consumed, at most `max_error_frames_per_receive` per call; after that many it returns
 // empty even if data frames follow, and the fd stays readable); no allocation anywhere.
+// With SocketCanOptions::batch_receive, receive() reads up to `rx_batch` queued frames
+// per system call (recvmmsg) and hands them out one by one; when a read returned fewer
+// than rx_batch frames the queue was empty at that moment, so the receive() after the
+// last of them returns empty without a system call (a frame that arrived meanwhile
+// comes with the next receive()). Draining a socket then costs one call instead of n+1;
+// worth it where system calls are dear (User-Mode Linux: ~20 us each). send_many()
+// writes several frames with one call (sendmmsg).
 #pragma once
 
 #include <cstddef>
@@ -43,6 +50,7 @@ struct SocketCanOptions {
   bool error_frames{true};     ///< enable and classify error frames
   int receive_buffer_bytes{0}; ///< SO_RCVBUF; 0 keeps the kernel default (~200 KiB on
                                ///< current kernels, roughly 500..1000 frames)
+  bool batch_receive{false};   ///< receive() reads in batches (see the file comment)
 };
 
 class SocketCanPort final : public CanPort {
@@ -50,6 +58,7 @@ class SocketCanPort final : public CanPort {
   static constexpr std::size_t max_filters = 64;              ///< filter_capacity()
   static constexpr std::size_t max_interface_name = 15;       ///< IFNAMSIZ - 1
   static constexpr int max_error_frames_per_receive = 16;
+  static constexpr int rx_batch = 16;  ///< frames per read with batch_receive
 
   SocketCanPort() noexcept = default;
   ~SocketCanPort();  ///< closes the socket
@@ -80,6 +89,9 @@ class SocketCanPort final : public CanPort {
   /// set_filters: ok, too_many_filters, invalid_argument, not_ready, io_error.
   [[nodiscard]] CanStatus send(const CanFrame& frame) noexcept override;
   [[nodiscard]] CanStatus receive(CanFrame& out) noexcept override;
+  /// Send frames[0..n) in order with one system call (sendmmsg); `sent` says how many
+  /// went out. Status as send() for the first frame that did not (ok if all did).
+  [[nodiscard]] CanStatus send_many(std::span<const CanFrame> frames, std::size_t& sent) noexcept;
   [[nodiscard]] CanStatus set_filters(std::span<const CanFilter> filters) noexcept override;
   [[nodiscard]] std::size_t filter_capacity() const noexcept override { return max_filters; }
   [[nodiscard]] CanState state() const noexcept override { return state_; }
@@ -93,6 +105,9 @@ class SocketCanPort final : public CanPort {
 
  private:
   void set_state(CanState s) noexcept;
+  /// The next raw kernel frame (16 bytes) into `raw`: 1 got one (`len` bytes, `drops` =
+  /// the SO_RXQ_OVFL value if `has_drops`), 0 nothing queued, -1 error (errno kept).
+  int next_raw(unsigned char (&raw)[16], long& len, std::uint32_t& drops, bool& has_drops) noexcept;
 
   int fd_{-1};
   int last_errno_{0};
@@ -103,6 +118,14 @@ class SocketCanPort final : public CanPort {
   CanState state_{CanState::error_active};
   CanCounters counters_{};
   char ifname_[max_interface_name + 1]{};
+  // batch_receive state
+  bool batch_{false};
+  bool drained_{false};  // the last read returned a short batch: the queue was empty
+  int batch_n_{0}, batch_i_{0};
+  alignas(8) unsigned char batch_raw_[rx_batch][16]{};
+  long batch_len_[rx_batch]{};
+  std::uint32_t batch_drops_[rx_batch]{};
+  bool batch_has_drops_[rx_batch]{};
 };
 
 }  // namespace hal
