@@ -9,5 +9,6 @@ formation_install_deps
 if [ ! -f build/host/build.ninja ]; then
   cmake --preset host >/dev/null
 fi
-cmake --build --preset host
+# Only what the demo runs (the test suite builds the rest).
+cmake --build --preset host --target formation-demo formation-world formation-vehicle
 exec build/host/host_sim/apps/formation-demo "$@"
