@@ -68,6 +68,10 @@ add_test(NAME demo_fake_vehicles
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_fake_vehicles)
 set_tests_properties(demo_fake_vehicles PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600)
 
+# The node tests below link the ASan-instrumented vehicle, world and HAL libraries, and
+# ASan cannot run inside UML (see the top of this file), so the sanitize preset leaves
+# them out; the host preset runs them, as it runs the demo end to end.
+if(NOT FORMATION_SANITIZE)
 # Vehicle node over vcan0 (docs/node.md): two nodes in one process, each on its own socket.
 formation_add_uml_test(NAME node_vcan_two_nodes
   SOURCES ${CMAKE_SOURCE_DIR}/tests/unit/main.cpp node_vcan_test.cpp
@@ -81,6 +85,7 @@ add_test(NAME node_vehicle_processes
           $<TARGET_FILE:formation-vehicle> ${CMAKE_CURRENT_SOURCE_DIR}/node_two_vehicles.toml
           ${CMAKE_CURRENT_BINARY_DIR}/node_vehicle_processes)
 set_tests_properties(node_vehicle_processes PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan TIMEOUT 300)
+endif()
 
 # The README's demo end to end (docs/simulator.md, "Tests"): formation-demo on the
 # default scenario through uml-run, outputs, bus.log against the DBC, two runs and the
