@@ -10,11 +10,11 @@
 #include <stdexcept>
 
 #include "batch/world_core.hpp"
-#include "batch/can_adapters.hpp"
 #include "batch/fast_convert.hpp"
 #include "fixed/host_convert.hpp"
 #include "hal/fake/fake_bus.hpp"
 #include "node/vehicle_node.hpp"
+#include "vehicle/can_io.hpp"
 #include "vehicle/node_config_builder.hpp"
 #include "world/metrics.hpp"
 
@@ -75,8 +75,8 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
 
   // Storage that the nodes reference must not move: fixed-size vectors built once.
   std::vector<fnode::NodeConfig> cfg(n);
-  std::vector<std::unique_ptr<CanSensor>> sensor(n);
-  std::vector<std::unique_ptr<CanActuator>> act(n);
+  std::vector<std::unique_ptr<vehicle::CanSensor>> sensor(n);
+  std::vector<std::unique_ptr<vehicle::CanActuator>> act(n);
   std::vector<std::unique_ptr<fnode::VehicleNode>> node(n);
   for (std::size_t i = 0; i < n; ++i) {
     const int id = s.vehicles[i].id;
@@ -94,12 +94,12 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
     const hal::CanFilter io[2] = {{frame_id(proto::Kind::sensor_pos, id), 0x7FF, false},
                                   {frame_id(proto::Kind::sensor_vel, id), 0x7FF, false}};
     if (iobus->port(i).set_filters(io) != hal::CanStatus::ok) throw std::logic_error("io filters");
-    // Adapters with the vehicle process's semantics (can_adapters.hpp), hinted with the
+    // The vehicle process's own adapters (host_sim/vehicle/can_io.hpp), hinted with the
     // initial position as there.
     const scenario::Initial& ini = s.vehicles[i].initial;
-    sensor[i] = std::make_unique<CanSensor>(static_cast<std::uint8_t>(id), fx::host::to_pos(ini.x),
+    sensor[i] = std::make_unique<vehicle::CanSensor>(static_cast<std::uint8_t>(id), fx::host::to_pos(ini.x),
                                                      fx::host::to_pos(ini.y));
-    act[i] = std::make_unique<CanActuator>(static_cast<std::uint8_t>(id), iobus->port(i));
+    act[i] = std::make_unique<vehicle::CanActuator>(static_cast<std::uint8_t>(id), iobus->port(i));
     node[i] = std::make_unique<fnode::VehicleNode>(cfg[i], fbus->port(i), *sensor[i], *act[i]);
     if (node[i]->config_error() != fnode::NodeConfigError::ok) throw std::invalid_argument("node configuration");
   }
@@ -146,6 +146,7 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
   // formation-world flies periods 0..N inclusive; so does a run that writes its trace.
   const long ticks = std::lround(duration * s.sim.control_rate_hz) + (wtrace ? 1 : 0);
   const double dt = s.sim.period();
+  const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 * s.sim.tu_seconds / s.sim.control_rate_hz));  // as the vehicle process
   std::vector<SignCounter> spacing_sc(n), omega_sc(n);
   constexpr double kOmegaBand = 0.05;
   constexpr double kSpacingBand = 0.01;  // of |d_i|
@@ -173,7 +174,7 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
         if (st == hal::CanStatus::empty) break;
         if (st == hal::CanStatus::ok) sensor[i]->on_frame(f);
       }
-      sensor[i]->bind(tick);
+      sensor[i]->bind(tick, static_cast<std::uint64_t>(tick) * period_us, true);  // lockstep: exact seq
       node[i]->step(hal::Tick{tick, 0, 0});
     }
     fbus->step();
