@@ -161,14 +161,7 @@ CanStatus SocketCanPort::send(const CanFrame& frame) noexcept {
     ++counters_.tx_frames;
     return CanStatus::ok;
   }
-  last_errno_ = n < 0 ? errno : EIO;
-  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
-    ++counters_.tx_would_block;
-    return CanStatus::tx_full;
-  }
-  ++counters_.tx_errors;
-  if (n < 0 && (errno == ENETDOWN || errno == ENXIO || errno == ENODEV)) return CanStatus::not_ready;
-  return CanStatus::io_error;
+  return tx_failure(n < 0);
 }
 
 CanStatus SocketCanPort::receive(CanFrame& out) noexcept {
@@ -232,6 +225,18 @@ CanStatus SocketCanPort::receive(CanFrame& out) noexcept {
     return CanStatus::ok;
   }
   return CanStatus::empty;  // only error frames were queued; they were all applied
+}
+
+CanStatus SocketCanPort::tx_failure(bool syscall_failed) noexcept {
+  const int err = syscall_failed ? errno : EIO;  // EIO: a short write
+  last_errno_ = err;
+  if (err == EAGAIN || err == EWOULDBLOCK || err == ENOBUFS) {
+    ++counters_.tx_would_block;
+    return CanStatus::tx_full;
+  }
+  ++counters_.tx_errors;
+  if (err == ENETDOWN || err == ENXIO || err == ENODEV) return CanStatus::not_ready;
+  return CanStatus::io_error;
 }
 
 static_assert(sizeof(can_frame) == 16, "raw frame buffers are 16 bytes");
@@ -341,14 +346,7 @@ CanStatus SocketCanPort::send_many(std::span<const CanFrame> frames, std::size_t
       if (valid < n) return CanStatus::invalid_frame;
       continue;
     }
-    last_errno_ = r < 0 ? errno : EIO;
-    if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
-      ++counters_.tx_would_block;
-      return CanStatus::tx_full;
-    }
-    ++counters_.tx_errors;
-    if (r < 0 && (errno == ENETDOWN || errno == ENXIO || errno == ENODEV)) return CanStatus::not_ready;
-    return CanStatus::io_error;
+    return tx_failure(r < 0);
   }
   return CanStatus::ok;
 }

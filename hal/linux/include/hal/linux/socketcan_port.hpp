@@ -105,6 +105,8 @@ class SocketCanPort final : public CanPort {
 
  private:
   void set_state(CanState s) noexcept;
+  /// A failed write (errno, or a short write): counts it and maps it to a status.
+  CanStatus tx_failure(bool syscall_failed) noexcept;
   /// The next raw kernel frame (16 bytes) into `raw`: 1 got one (`len` bytes, `drops` =
   /// the SO_RXQ_OVFL value if `has_drops`), 0 nothing queued, -1 error (errno kept).
   int next_raw(unsigned char (&raw)[16], long& len, std::uint32_t& drops, bool& has_drops) noexcept;
