@@ -147,14 +147,7 @@ void SocketCanPort::close() noexcept {
 
 CanStatus SocketCanPort::send(const CanFrame& frame) noexcept {
   if (!is_valid(frame)) return CanStatus::invalid_frame;
-  if (fd_ < 0) {
-    ++counters_.tx_errors;
-    return CanStatus::not_ready;
-  }
-  if (state_ == CanState::bus_off) {
-    ++counters_.tx_errors;
-    return CanStatus::bus_off;
-  }
+  if (const CanStatus r = tx_ready(); r != CanStatus::ok) return r;
   const can_frame k = to_kernel(frame);
   const ssize_t n = ::write(fd_, &k, sizeof k);
   if (n == static_cast<ssize_t>(sizeof k)) {
@@ -225,6 +218,14 @@ CanStatus SocketCanPort::receive(CanFrame& out) noexcept {
     return CanStatus::ok;
   }
   return CanStatus::empty;  // only error frames were queued; they were all applied
+}
+
+CanStatus SocketCanPort::tx_ready() noexcept {
+  if (fd_ < 0 || state_ == CanState::bus_off) {
+    ++counters_.tx_errors;
+    return fd_ < 0 ? CanStatus::not_ready : CanStatus::bus_off;
+  }
+  return CanStatus::ok;
 }
 
 CanStatus SocketCanPort::tx_failure(bool syscall_failed) noexcept {
@@ -317,14 +318,7 @@ CanStatus SocketCanPort::send_many(std::span<const CanFrame> frames, std::size_t
   while (sent < frames.size()) {
     const std::size_t n = std::min(chunk, frames.size() - sent);
     if (!is_valid(frames[sent])) return CanStatus::invalid_frame;
-    if (fd_ < 0) {
-      ++counters_.tx_errors;
-      return CanStatus::not_ready;
-    }
-    if (state_ == CanState::bus_off) {
-      ++counters_.tx_errors;
-      return CanStatus::bus_off;
-    }
+    if (const CanStatus r = tx_ready(); r != CanStatus::ok) return r;
     can_frame k[chunk];
     iovec iov[chunk];
     mmsghdr m[chunk]{};

@@ -105,6 +105,8 @@ class SocketCanPort final : public CanPort {
 
  private:
   void set_state(CanState s) noexcept;
+  /// ok when a write may be tried; else not_ready (closed) or bus_off, counted.
+  CanStatus tx_ready() noexcept;
   /// A failed write (errno, or a short write): counts it and maps it to a status.
   CanStatus tx_failure(bool syscall_failed) noexcept;
   /// The next raw kernel frame (16 bytes) into `raw`: 1 got one (`len` bytes, `drops` =
