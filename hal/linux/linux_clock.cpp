@@ -31,7 +31,9 @@ std::uint64_t LinuxClock::now_us() const noexcept { return monotonic_us(); }
 
 LinuxPeriodicTick::~LinuxPeriodicTick() { stop(); }
 
-bool LinuxPeriodicTick::start(std::uint32_t period_us) noexcept {
+bool LinuxPeriodicTick::start(std::uint32_t period_us) noexcept { return start_at(monotonic_us(), period_us); }
+
+bool LinuxPeriodicTick::start_at(std::uint64_t t0, std::uint32_t period_us) noexcept {
   stop();
   if (period_us == 0) {
     last_errno_ = EINVAL;
@@ -42,9 +44,8 @@ bool LinuxPeriodicTick::start(std::uint32_t period_us) noexcept {
     last_errno_ = errno;
     return false;
   }
-  // Absolute first expiry "now": already due, so period 0 is reported at once; the
+  // Absolute first expiry t0 (start(): now, so period 0 is reported at once); the
   // following expiries are t0 + n * period with no accumulated drift.
-  const std::uint64_t t0 = monotonic_us();
   itimerspec spec{};
   spec.it_value = to_timespec(t0);
   spec.it_interval = to_timespec(period_us);

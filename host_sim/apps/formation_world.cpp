@@ -57,6 +57,7 @@ struct Veh {
   std::int64_t kill_tick{-1};
   std::int64_t dropped_tick{-1};  // io-bus drop fault: this tick's sensor frames are lost
   scenario::NormalRng drop_rng{1};
+  bool got_own{false};         // its ACTUATOR for the current period arrived
 };
 
 class BusLog {
@@ -306,6 +307,7 @@ int main(int argc, char** argv) {
           }
           core.on_io_frame(fr);
           summary.frames(*idx).actuator_rx++;
+          v[*idx].got_own = true;
         } else if (pid.kind == proto::Kind::state_dev || pid.kind == proto::Kind::state_abs_pos ||
                    pid.kind == proto::Kind::state_abs_vel || pid.kind == proto::Kind::status ||
                    pid.kind == proto::Kind::ref_check) {
@@ -343,7 +345,6 @@ int main(int argc, char** argv) {
          std::to_string(ticks) + " periods, " + (rt ? "realtime" : "lockstep") + " on " + s.bus.formation +
          (buses.size() > 1 ? " + " + s.bus.io : std::string()));
 
-  const auto wall0 = Clock::now();
   const int timeout_ms = s.sim.vehicle_timeout_ms;
   std::vector<sim::TraceRow> rows(v.size());
   std::vector<sim::UnicycleState> states(v.size());
@@ -352,11 +353,12 @@ int main(int argc, char** argv) {
   std::vector<bool> fresh(v.size());
   std::string end_reason = "duration";
 
-  // Lockstep start: wait (at most 10x the vehicle timeout) until every vehicle's boot-up
-  // STATUS (VehicleNode::announce) or any other frame of it came, so that all of them
-  // listen before period 0's frames go out. A vehicle that stays silent is declared dead
-  // by period 0's wait, as before.
-  if (!rt) {
+  // Start, in both modes: wait (at most 10x the vehicle timeout) until every vehicle's
+  // boot-up STATUS (VehicleNode::announce) or any other frame of it came, so that all of
+  // them listen before period 0's frames go out (and, in realtime, a vehicle's timer is
+  // phase-locked to SYNC(0) from the start). A vehicle that stays silent is declared dead
+  // by period 0's wait in lockstep; in realtime it just never commands its plant.
+  {
     const auto t_start = Clock::now();
     for (;;) {
       pump();
@@ -370,6 +372,7 @@ int main(int argc, char** argv) {
       wait_readable(10);
     }
   }
+  const auto wall0 = Clock::now();  // realtime: period k runs in [wall0 + k dt, wall0 + (k+1) dt)
 
   for (std::int64_t k = 0; k <= ticks; ++k) {
     t_now = static_cast<double>(k) * dt;
@@ -433,6 +436,8 @@ int main(int argc, char** argv) {
     }
     coast_dead();
     for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i].alive && !v[i].got_own) summary.frames(i).missed++;
+      v[i].got_own = false;
       alive[i] = v[i].alive;
       fresh[i] = core.command_fresh(i);
     }
@@ -461,6 +466,18 @@ int main(int argc, char** argv) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "t=%.3f", t_now);
     if (prog) std::fprintf(prog, "%s\n", buf);
+  }
+  if (rt) {
+    // Timing, as the world saw it: a period's command came in that period (on time),
+    // came later (late: the latest command drove the plant) or never (missed: the
+    // previous command was held).
+    std::string line = "realtime:";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const auto& f = summary.frames(i);
+      line += " V" + std::to_string(v[i].id) + " on time " + std::to_string(f.actuator_rx) + " late " +
+              std::to_string(f.late) + " missed " + std::to_string(f.missed) + (i + 1 < v.size() ? ";" : "");
+    }
+    report(line);
   }
   const auto ct = summary.convergence_time();
   char line[256];

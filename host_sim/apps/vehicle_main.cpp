@@ -9,7 +9,9 @@
 // the simulator's world), and runs one node period per tick:
 //   lockstep: one period per new SYNC(k) from the world, once this vehicle's sensor frames
 //             of seq k mod 16 are in (bounded wait); tick = the SYNC tick;
-//   realtime: one period per timerfd expiry at the control rate; tick = the newest SYNC.
+//   realtime: one period per timerfd expiry at the control rate, phase-locked to the first
+//             SYNC (period k starts --phase-us after SYNC(k)); tick = the newest SYNC.
+//             --free-run: no SYNC master, the timer starts at once.
 // It ends cleanly (exit 0) on SIGTERM/SIGINT or when no SYNC came for --idle-timeout-ms
 // after the first one (the world finished). A scenario kill fault for this vehicle ends
 // it with SIGKILL at the kill tick, as a crash would; mute / drop / delay faults on the
@@ -121,6 +123,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--hold", timing.hold_ticks, "periods the lost lead's last deviation is held")->capture_default_str();
   app.add_option("--blend", timing.blend_ticks, "periods every lead-source switch is ramped over")->capture_default_str();
+  bool free_run = false;
+  app.add_flag("--free-run", free_run, "realtime without a SYNC master: start the timer at once, no boot-up wait");
+  app.add_option("--phase-us", topt.phase_us, "realtime: start period k this long after SYNC(k) (0: a quarter period)")
+      ->capture_default_str();
   app.add_flag("--no-substitute", no_substitute, "do not replace a lost lead by its own lead");
   bool no_kernel_filters = false;
   app.add_flag("--no-kernel-filters", no_kernel_filters, "receive every frame of the buses (the node ignores the rest anyway)");
@@ -157,6 +163,10 @@ int main(int argc, char** argv) {
     return kBadConfig;
   }
   const bool rt = realtime || (!lockstep && s.sim.mode == scenario::Mode::realtime);
+  if (free_run && !rt) {
+    std::cerr << "formation-vehicle: --free-run needs realtime mode (--realtime or sim.mode = \"realtime\")\n";
+    return kUsage;
+  }
   if (bus.empty()) bus = s.bus.formation;
   if (io_bus.empty()) io_bus = s.bus.io;
   if (rt) cfg.check_frame_age = true;  // the tick follows the world's SYNC in real time too
@@ -207,13 +217,23 @@ int main(int argc, char** argv) {
 
   topt.period_us = static_cast<std::uint32_t>(std::lround(1e6 * s.sim.tu_seconds / s.sim.control_rate_hz));
   topt.lead = cfg.lead;
-  vehicle::LockstepTick ls(router, port, sensor, topt, g_stop);
-  vehicle::RealtimeTick rtick(router, sensor, topt, g_stop);
-  if (rt && !rtick.start()) {
-    std::cerr << "formation-vehicle: cannot start the period timer\n";
-    return kRuntime;
+  // Exactly one tick source, built once the mode is known: each sets the router up for
+  // itself (lockstep: guided reads, no SYNC time stamps; realtime: every socket on every
+  // pump, stamped SYNCs). Until 2026-12-15 both were built and the lockstep one's set-up
+  // stayed in force in realtime mode, so a realtime vehicle never read a frame.
+  std::optional<vehicle::LockstepTick> ls;
+  std::optional<vehicle::RealtimeTick> rtick;
+  if (rt) {
+    rtick.emplace(router, sensor, topt, g_stop);
+    if (free_run && !rtick->start_free_running()) {
+      std::cerr << "formation-vehicle: cannot start the period timer\n";
+      return kRuntime;
+    }
+  } else {
+    ls.emplace(router, port, sensor, topt, g_stop);
   }
-  hal::PeriodTick& ticks = rt ? static_cast<hal::PeriodTick&>(rtick) : static_cast<hal::PeriodTick&>(ls);
+  hal::PeriodTick& ticks = rt ? static_cast<hal::PeriodTick&>(*rtick) : static_cast<hal::PeriodTick&>(*ls);
+  auto stop_reason = [&] { return rt ? rtick->stop_reason() : ls->stop_reason(); };
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -230,13 +250,13 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
 
-  // Boot-up STATUS: the lockstep world starts SYNC(0) once it heard every vehicle, so no
-  // vehicle is still opening its sockets while the others send period 0's frames. The
-  // world may come up after us: repeat every 100 ms until the first SYNC.
+  // Boot-up STATUS: the world starts SYNC(0) once it heard every vehicle (in both modes),
+  // so no vehicle is still opening its sockets while the others send period 0's frames.
+  // The world may come up after us: repeat every 100 ms until the first SYNC.
   if (!node.announce()) {
     std::cerr << "formation-vehicle: V" << id << ": the boot-up STATUS could not be sent on " << bus << '\n';
   }
-  if (!rt) {
+  if (!free_run) {
     hal::LinuxClock clk;
     std::uint64_t last = clk.now_us();
     while (!g_stop.load() && !router.sync().newest) {
@@ -251,6 +271,7 @@ int main(int argc, char** argv) {
 
   // ---- the period loop
   std::uint32_t periods = 0, busy_retries = 0;
+  std::optional<std::uint32_t> first_tick, left_init;
   proto::Mode last_mode = proto::Mode::init;
   hal::Tick t;
   int rc = kOk;
@@ -258,7 +279,7 @@ int main(int argc, char** argv) {
     const hal::TickStatus st = ticks.wait(t);
     if (st == hal::TickStatus::stopped) break;
     if (st == hal::TickStatus::error) {
-      std::cerr << "formation-vehicle: tick source failed: " << (rt ? rtick.stop_reason() : ls.stop_reason()) << '\n';
+      std::cerr << "formation-vehicle: tick source failed: " << stop_reason() << '\n';
       rc = kRuntime;
       break;
     }
@@ -268,6 +289,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       std::raise(SIGKILL);
     }
+    if (!first_tick) first_tick = t.number;
     port.begin_period(t.number);
     const fnode::StepReport& rep = node.step(t);
     hal::ActuatorStatus a = rep.actuator;
@@ -277,6 +299,7 @@ int main(int argc, char** argv) {
       a = actuator.command(rep.command);
     }
     ++periods;
+    if (!left_init && rep.mode != proto::Mode::init) left_init = t.number;
     if (rep.mode != last_mode && !quiet) {
       std::printf("formation-vehicle: V%d tick %u: mode %d -> %d, lead source %s, faults 0x%02x\n", id, t.number,
                   static_cast<int>(last_mode), static_cast<int>(rep.mode), fnode::to_string(rep.source), rep.faults);
@@ -298,12 +321,21 @@ int main(int argc, char** argv) {
                 "rejected: length %u id %u range %u sequence %u spoof %u stale %u; tx %u (failed %u, muted %u, dropped %u, "
                 "delayed %u); actuator frames %u, busy retries %u; lockstep waits: sensor expired %u, lead expired %u, "
                 "total %.3f s\n",
-                id, rt ? rtick.stop_reason() : ls.stop_reason(), periods, t.number, static_cast<int>(node.mode()),
+                id, stop_reason(), periods, t.number, static_cast<int>(node.mode()),
                 c.rx_frames, c.used, c.ignored, r.total(proto::Reject::wrong_length), r.total(proto::Reject::unknown_id),
                 r.total(proto::Reject::out_of_range), r.total(proto::Reject::sequence), r.total(proto::Reject::spoof),
                 r.total(proto::Reject::stale), c.tx_frames, c.tx_failures, port.tx_muted(), port.tx_dropped(),
-                port.tx_delayed(), actuator.sent(), busy_retries, ls.sensor_waits_expired(), ls.lead_waits_expired(),
-                static_cast<double>(ls.input_wait_us()) * 1e-6);
+                port.tx_delayed(), actuator.sent(), busy_retries, ls ? ls->sensor_waits_expired() : 0u,
+                ls ? ls->lead_waits_expired() : 0u, ls ? static_cast<double>(ls->input_wait_us()) * 1e-6 : 0.0);
+    if (rtick) {
+      const vehicle::RealtimeStats& rs = rtick->stats();
+      std::printf("formation-vehicle: V%d realtime: %u periods, %u timer expiries missed, %u late (> %u us after the "
+                  "expiry), lateness max %llu us mean %.0f us, first tick %u, left init at tick %s\n",
+                  id, rs.periods, rs.missed, rs.late, topt.late_us ? topt.late_us : topt.period_us / 4u,
+                  static_cast<unsigned long long>(rs.max_lateness_us),
+                  rs.periods ? static_cast<double>(rs.sum_lateness_us) / rs.periods : 0.0, first_tick.value_or(0),
+                  left_init ? std::to_string(*left_init).c_str() : "never");
+    }
   }
   return rc;
 }

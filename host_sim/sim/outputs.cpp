@@ -160,7 +160,7 @@ std::string RunSummary::json() const {
       << ",\n";
     o << "     \"max_abs_vdot_cmd\": " << num(max_vdot_i_[i]) << ", \"max_abs_omega_cmd\": " << num(max_omega_i_[i]) << ",\n";
     o << "     \"frames\": {\"sensor_tx\": " << f.sensor_tx << ", \"actuator_rx\": " << f.actuator_rx
-      << ", \"formation_tx\": " << f.formation_tx << ", \"rejected\": " << f.rejected << ", \"late\": " << f.late << "},\n";
+      << ", \"formation_tx\": " << f.formation_tx << ", \"rejected\": " << f.rejected << ", \"late\": " << f.late << ", \"missed\": " << f.missed << "},\n";
     o << "     \"died_at\": " << (died_at_[i] ? num(*died_at_[i]) : "null")
       << ", \"died_reason\": " << (died_at_[i] ? quoted(died_why_[i]) : "null") << "}"
       << (i + 1 < s_.vehicles.size() ? "," : "") << "\n";

@@ -54,7 +54,9 @@ struct FrameCounts {
   std::uint64_t actuator_rx{0};   ///< actuator frames received from it and accepted
   std::uint64_t formation_tx{0};  ///< formation-bus frames seen from it
   std::uint64_t rejected{0};      ///< frames from it that failed decoding or checks
-  std::uint64_t late{0};          ///< actuator frames missing at a lockstep deadline
+  std::uint64_t late{0};          ///< actuator frames of another period than the current one
+                                  ///< (realtime: used, the latest command wins; lockstep: dropped)
+  std::uint64_t missed{0};        ///< periods that ended without the vehicle's command for them
 };
 
 /// Accumulates the summary over a run and writes summary.json.

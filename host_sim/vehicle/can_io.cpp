@@ -277,7 +277,8 @@ LockstepTick::LockstepTick(FrameRouter& r, FormationPort& port, CanSensor& senso
     : router_(r), port_(port), sensor_(sensor), opt_(o), stop_(stop) {
   // Inside User-Mode Linux every clock_gettime is a system call (~20 us): lockstep reads
   // the clock only while a period waits for its inputs, and measures idleness in the
-  // poll timeouts that expired (docs/simulator.md, "Speed").
+  // poll timeouts that expired (docs/simulator.md, "Speed"). Guided reads: pump() reads
+  // only what this source's wait_readable() found readable.
   router_.set_sync_stamps(false);
   router_.set_guided(true);
 }
@@ -355,17 +356,38 @@ hal::TickStatus LockstepTick::wait(hal::Tick& out) noexcept {
 // ---------------------------------------------------------------- RealtimeTick
 
 RealtimeTick::RealtimeTick(FrameRouter& r, CanSensor& sensor, const TickOptions& o, const std::atomic<bool>& stop) noexcept
-    : router_(r), sensor_(sensor), opt_(o), stop_(stop) {}
+    : router_(r), sensor_(sensor), opt_(o), stop_(stop) {
+  // The router may have been set up for lockstep before (guided reads only follow the
+  // router's own wait_readable(), which this source does not use: with guided reads on,
+  // no socket would ever be read again and the node would see no frame at all).
+  router_.set_guided(false);
+  router_.set_sync_stamps(true);
+  if (opt_.phase_us == 0) opt_.phase_us = opt_.period_us / 4u;
+  if (opt_.late_us == 0) opt_.late_us = opt_.period_us / 4u;
+}
+
+bool RealtimeTick::start_free_running() noexcept { return timer_.start(opt_.period_us); }
 
 hal::TickStatus RealtimeTick::poll(hal::Tick& out) noexcept {
   if (!router_.pump()) {
     reason_ = "CAN socket error";
     return hal::TickStatus::error;
   }
+  const SyncState& sy = router_.sync();
+  if (!running()) {
+    if (!sy.newest) return hal::TickStatus::not_yet;
+    if (!timer_.start_at(sy.last_us + opt_.phase_us, opt_.period_us)) {
+      reason_ = "the period timer could not be started";
+      return hal::TickStatus::error;
+    }
+  }
   hal::Tick t;
   const hal::TickStatus st = timer_.poll(t);
-  if (st != hal::TickStatus::new_period) return st;
-  const SyncState& sy = router_.sync();
+  if (st != hal::TickStatus::new_period) {
+    if (st == hal::TickStatus::error) reason_ = "the period timer failed";
+    return st;
+  }
+  const std::uint64_t now = clock_.now_us();
   std::uint32_t n = 0;
   if (sy.newest && (!sync_seen_ || *sync_seen_ != *sy.newest)) {
     n = *sy.newest;  // the formation's time
@@ -373,9 +395,15 @@ hal::TickStatus RealtimeTick::poll(hal::Tick& out) noexcept {
   } else {
     n = number_ ? *number_ + 1u + t.missed : t.number;
   }
-  sensor_.bind(n, clock_.now_us(), false);
+  sensor_.bind(n, now, false);
+  const std::uint64_t lateness = now > t.start_us ? now - t.start_us : 0u;
+  ++stats_.periods;
+  stats_.missed += t.missed;
+  if (lateness > opt_.late_us) ++stats_.late;
+  stats_.max_lateness_us = std::max(stats_.max_lateness_us, lateness);
+  stats_.sum_lateness_us += lateness;
   out.number = n;
-  out.start_us = clock_.now_us();
+  out.start_us = now;
   out.missed = t.missed;
   number_ = n;
   return hal::TickStatus::new_period;
@@ -395,10 +423,11 @@ hal::TickStatus RealtimeTick::wait(hal::Tick& out) noexcept {
       reason_ = "no SYNC within the idle timeout (the world ended)";
       return hal::TickStatus::stopped;
     }
-    std::vector<pollfd> p;
-    for (int fd : router_.fds()) p.push_back(pollfd{fd, POLLIN, 0});
-    p.push_back(pollfd{timer_.fd(), POLLIN, 0});
-    (void)::poll(p.data(), p.size(), 200);
+    pollfd p[3];
+    nfds_t n = 0;
+    for (int fd : router_.fds()) p[n++] = pollfd{fd, POLLIN, 0};
+    if (running()) p[n++] = pollfd{timer_.fd(), POLLIN, 0};
+    (void)::poll(p, n, 200);
   }
 }
 

@@ -213,11 +213,15 @@ struct TickOptions {
   int idle_timeout_ms{10000};  ///< after the first SYNC: no new SYNC this long = the run ended (0: never)
   int start_timeout_ms{0};   ///< no first SYNC this long: stopped (0: wait forever)
   std::uint8_t lead{0};      ///< the node's lead (0: none), for the lead wait
+  std::uint32_t phase_us{0};   ///< realtime: period k starts this long after SYNC(k) (0: a quarter period)
+  std::uint32_t late_us{0};    ///< realtime: a period starting later than this after its
+                               ///< timer expiry counts as late (0: a quarter period)
 };
 
 /// Lockstep: one period per new SYNC(k), started once this vehicle's sensor frames of
 /// seq k mod 16 (and, with two buses, the lead's state of seq k - 1) are there or the
 /// bounded waits expired. tick = the SYNC tick. stopped on `stop` or the idle timeout.
+/// Owns the router's set-up while it is in use: guided reads, no SYNC time stamps.
 class LockstepTick final : public hal::PeriodTick {
  public:
   LockstepTick(FrameRouter& r, FormationPort& port, CanSensor& sensor, const TickOptions& o,
@@ -249,18 +253,39 @@ class LockstepTick final : public hal::PeriodTick {
   std::uint64_t wait_us_{0};
 };
 
-/// Real time: one period per timerfd expiry at the control rate. The tick number follows
-/// the newest SYNC when there is one (the formation's shared time), else it counts on
-/// from the previous number (a formation without a SYNC master shares no tick: disable
-/// the node's frame-age check then).
+/// What a real-time tick source measured (docs/simulator.md, "Realtime mode").
+struct RealtimeStats {
+  std::uint32_t periods{0};        ///< periods reported
+  std::uint32_t missed{0};         ///< timer expiries that passed without a period of their own
+  std::uint32_t late{0};           ///< periods that started more than late_us after their expiry
+  std::uint64_t max_lateness_us{0};  ///< largest start after the expiry
+  std::uint64_t sum_lateness_us{0};
+};
+
+/// Real time: one period per timerfd expiry at the control rate.
+///
+/// Phase: the timer starts when the first SYNC arrives, its period 0 due `phase_us` after
+/// it, so every vehicle runs its period a fixed time after the world's SYNC(k) and its
+/// sensor sample of k (the world sends those first), and its command reaches the world
+/// well before the period ends. Without a SYNC master (`free_run`), the timer starts at
+/// once. The tick number follows the newest SYNC when a new one came since the last
+/// period (the formation's shared time), else it counts on from the previous number.
+///
+/// Owns the router's set-up while it is in use: every socket is read on every pump (no
+/// guided reads: the timer is not among the router's descriptors) and SYNC arrivals are
+/// time-stamped (the idle timeout and the phase need them).
 class RealtimeTick final : public hal::PeriodTick {
  public:
   RealtimeTick(FrameRouter& r, CanSensor& sensor, const TickOptions& o, const std::atomic<bool>& stop) noexcept;
-  [[nodiscard]] bool start() noexcept { return timer_.start(opt_.period_us); }
+  /// Free running (no SYNC master): start the timer now. Otherwise the first SYNC starts it.
+  [[nodiscard]] bool start_free_running() noexcept;
   hal::TickStatus poll(hal::Tick& out) noexcept override;
   hal::TickStatus wait(hal::Tick& out) noexcept override;
   std::uint32_t period_us() const noexcept override { return opt_.period_us; }
   [[nodiscard]] const char* stop_reason() const noexcept { return reason_; }
+  [[nodiscard]] const RealtimeStats& stats() const noexcept { return stats_; }
+  /// The timer runs (the first SYNC came, or free running).
+  [[nodiscard]] bool running() const noexcept { return timer_.fd() >= 0; }
 
  private:
   FrameRouter& router_;
@@ -271,6 +296,7 @@ class RealtimeTick final : public hal::PeriodTick {
   hal::LinuxClock clock_;
   std::optional<std::uint32_t> number_;
   std::optional<std::uint32_t> sync_seen_;
+  RealtimeStats stats_;
   const char* reason_{""};
 };
 

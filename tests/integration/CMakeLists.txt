@@ -95,3 +95,11 @@ add_test(NAME demo_end_to_end
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_end_to_end.sh $<TARGET_FILE:formation-demo>
           $<TARGET_FILE:formation-batch> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_end_to_end)
 set_tests_properties(demo_end_to_end PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
+
+# Realtime mode with the real formation-vehicle processes (docs/simulator.md, "Realtime
+# mode"): every vehicle leaves init at once, the formation converges, commands arrive in
+# their period, and the trace equals the lockstep run's up to what timing explains.
+add_test(NAME demo_realtime
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_realtime.sh $<TARGET_FILE:formation-demo>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_realtime)
+set_tests_properties(demo_realtime PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600)

@@ -28,6 +28,9 @@ class LinuxPeriodicTick final : public PeriodTick {
   /// numbering if already running. Returns false (errno in last_errno()) when the timer
   /// cannot be created or armed, or when period_us == 0.
   [[nodiscard]] bool start(std::uint32_t period_us) noexcept;
+  /// As start(), with tick 0 due at CLOCK_MONOTONIC time `t0_us` (already due when it is
+  /// past): the phase of the periods is chosen, e.g. a fixed offset after a SYNC frame.
+  [[nodiscard]] bool start_at(std::uint64_t t0_us, std::uint32_t period_us) noexcept;
   /// Stop: poll()/wait() return stopped from now on.
   void stop() noexcept;
 
