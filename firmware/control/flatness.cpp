@@ -1,48 +1,122 @@
 // Flatness transform: see flatness.hpp and docs/control.md, "Flatness transform".
 #include "control/flatness.hpp"
 
+#include <array>
+
 #include "control/wide_int.hpp"
 #include "fixed/fixed_math.hpp"
 
 namespace fc {
+
+namespace {
+
+/// floor(sqrt(v)) for the table (compile time only).
+consteval std::uint64_t isqrt_ce(std::uint64_t v) {
+  std::uint64_t r = 0;
+  for (std::uint64_t bit = std::uint64_t{1} << 62; bit != 0; bit >>= 2) {
+    if (v >= r + bit) {
+      v -= r + bit;
+      r = (r >> 1) + bit;
+    } else {
+      r >>= 1;
+    }
+  }
+  return r;
+}
+
+/// y0 = 1 / sqrt(m) at the middle of the interval [(i + 32) / 128, (i + 33) / 128) of
+/// m in [1/4, 1), in Q15: round(2^15 sqrt(128 / (i + 32.5))) = round(sqrt(2^38 / (2i + 65))).
+consteval std::array<std::uint16_t, 96> rsqrt_table() {
+  std::array<std::uint16_t, 96> t{};
+  for (std::uint32_t i = 0; i < 96; ++i) {
+    const std::uint64_t q = (std::uint64_t{1} << 40) / (2u * i + 65u);  // 2^40 / (2i + 65): 2 more bits
+    t[i] = static_cast<std::uint16_t>((isqrt_ce(q) + 1u) >> 1);          // sqrt(4 x) / 2, rounded
+  }
+  return t;
+}
+constexpr std::array<std::uint16_t, 96> kRsqrtTable = rsqrt_table();
+
+/// y (3 - m y^2) / 2 in Q30, m in Q32 ([2^30, 2^32)), y in Q30 ((2^30, 2^31)): three
+/// 32x32 -> 64-bit unsigned products (UMULL), every intermediate in 32 bits:
+/// y^2 < 2^62 so y^2 / 2^30 < 2^32; m y^2 ~ 2^30; 3 - m y^2 < 3 (Q30 < 2^32).
+constexpr FX_INLINE std::uint32_t newton(std::uint32_t m, std::uint32_t y) noexcept {
+  using fx::detail::umul32;  // UMULL, or four 16x16 multiplies on ARMv6-M
+  const auto y2 = static_cast<std::uint32_t>(umul32(y, y) >> 30);   // Q30
+  const auto e = static_cast<std::uint32_t>(umul32(m, y2) >> 32);   // m y^2, Q30
+  const std::uint32_t f = (std::uint32_t{3} << 30) - e;            // 3 - m y^2, Q30
+  const std::uint64_t r = umul32(y, f) >> 31;                       // Q30
+  return r > 0x7FFFFFFFu ? 0x7FFFFFFFu : static_cast<std::uint32_t>(r);
+}
+
+FX_INLINE inline int clz64(std::uint64_t x) noexcept {
+  const auto hi = static_cast<std::uint32_t>(x >> 32);
+  if (hi != 0) return __builtin_clz(hi);
+  return 32 + __builtin_clz(static_cast<std::uint32_t>(x));
+}
+
+}  // namespace
 
 InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept {
   const fx::MantExp m = fx::rsqrt(X == 0 ? 1u : X, 32);
   return InvSqrt{static_cast<std::int64_t>(m.mant), static_cast<int>(m.exp) + 45};
 }
 
+RsqrtNorm rsqrt_norm(std::uint64_t X) noexcept {
+  if (X == 0) X = 1;
+  const int sh = clz64(X) & ~1;                                      // even: X 2^sh in [2^62, 2^64)
+  const auto m = static_cast<std::uint32_t>((X << sh) >> 32);       // Q32 of m' in [1/4, 1)
+  std::uint32_t y = std::uint32_t{kRsqrtTable[(m >> 25) - 32u]} << 15;  // Q30
+  y = newton(m, y);
+  y = newton(m, y);
+  // 1/sqrt(X / 2^32) = 1/sqrt(m' 2^(32 - sh)) = y 2^(sh/2 - 16)
+  return RsqrtNorm{y, sh / 2};
+}
+
 TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept {
-  TransformResult r;
-  const std::int64_t ax = vx.raw, ay = vy.raw;
-  const std::uint64_t X = static_cast<std::uint64_t>(ax * ax) + static_cast<std::uint64_t>(ay * ay);  // Q32
-  const std::uint64_t vmin2 = static_cast<std::uint64_t>(static_cast<std::int64_t>(cfg_.v_min.raw) * cfg_.v_min.raw);
-  fx::MantExp inv{};  // 1/v = mant * 2^exp
-  if (X >= vmin2 && X > 0) {
-    inv = fx::rsqrt(X, 32);  // X = v^2 in Q32 (up to 2^63: the unsigned overload)
-    c_ = fx::mul<30>(vx, inv);
-    s_ = fx::mul<30>(vy, inv);
-    r.v = fx::Vel::from_raw(fx::sat32(fx::shift_round64(ax * c_.raw + ay * s_.raw, 30)));
+  using detail::mul32x32;
+  using detail::rshift_round;
+  const std::uint64_t X = static_cast<std::uint64_t>(mul32x32(vx.raw, vx.raw)) +
+                          static_cast<std::uint64_t>(mul32x32(vy.raw, vy.raw));  // Q32, < 2^63
+  const auto vmin2 = static_cast<std::uint64_t>(mul32x32(cfg_.v_min.raw, cfg_.v_min.raw));
+  const bool moving = X >= vmin2 && X > 0;
+  const RsqrtNorm inv = rsqrt_norm(moving ? X : vmin2);  // the low-speed rule divides by v_min
+  const auto y = static_cast<std::int32_t>(inv.y);      // < 2^31
+  std::uint8_t flags = 0;
+  fx::Vel v = cfg_.v_min;
+  if (moving) {
+    // c = vx / v = vx y 2^(half - 16) in Q30 = vx y 2^(half - 32). With vx scaled by
+    // 2^(half - 1) first (|vx| 2^half <= sqrt(X 2^sh) < 2^32: fits int32 after the -1),
+    // the product needs only the constant shift 31.
+    const int h = inv.half;
+    const std::int32_t vxn = h >= 1 ? static_cast<std::int32_t>(static_cast<std::uint32_t>(vx.raw) << (h - 1)) : vx.raw >> 1;
+    const std::int32_t vyn = h >= 1 ? static_cast<std::int32_t>(static_cast<std::uint32_t>(vy.raw) << (h - 1)) : vy.raw >> 1;
+    c_ = fx::Unit::from_raw(fx::sat32(rshift_round(mul32x32(vxn, y), 31)));
+    s_ = fx::Unit::from_raw(fx::sat32(rshift_round(mul32x32(vyn, y), 31)));
+    v = fx::Vel::from_raw(fx::sat32(rshift_round(mul32x32(c_.raw, vx.raw) + mul32x32(s_.raw, vy.raw), 30)));
   } else {
-    inv = fx::rsqrt(vmin2 > 0 ? vmin2 : 1u, 32);
-    r.v = cfg_.v_min;
-    r.flags |= kLowSpeed;
+    flags = static_cast<std::uint8_t>(flags | kLowSpeed);
   }
-  r.c = c_;
-  r.s = s_;
-  const std::int64_t cu = static_cast<std::int64_t>(c_.raw) * u.raw;
-  const std::int64_t cw = static_cast<std::int64_t>(c_.raw) * w.raw;
-  const std::int64_t su = static_cast<std::int64_t>(s_.raw) * u.raw;
-  const std::int64_t sw = static_cast<std::int64_t>(s_.raw) * w.raw;
-  fx::Accel vdot = fx::Accel::from_raw(fx::sat32(fx::shift_round64(cu + sw, 30)));  // Q46 -> Q16
-  // omega = num 2^-46 * mant 2^exp in Q16: num * mant / 2^(30 - exp); 30 - exp in [44, 77]
-  fx::Rate om = fx::Rate::from_raw(fx::sat32(detail::mul_shift_u32(cw - su, inv.mant, 30 - inv.exp)));
-  if (vdot > cfg_.a_max) { vdot = cfg_.a_max; r.flags |= kAccelLimited; }
-  if (vdot < -cfg_.a_max) { vdot = -cfg_.a_max; r.flags |= kAccelLimited; }
-  if (om > cfg_.omega_max) { om = cfg_.omega_max; r.flags |= kOmegaLimited; }
-  if (om < -cfg_.omega_max) { om = -cfg_.omega_max; r.flags |= kOmegaLimited; }
-  r.v_dot = vdot;
-  r.omega = om;
-  return r;
+  fx::Accel vdot = fx::Accel::from_raw(fx::sat32(rshift_round(mul32x32(c_.raw, u.raw) + mul32x32(s_.raw, w.raw), 30)));
+  // omega = (c w - s u) / v: the lateral acceleration in Q46, narrowed to Q24, times
+  // y 2^(half - 16) / 2^30, to Q16: a24 y / 2^(54 - half) = (a24 y / 2^32) / 2^(22 - half).
+  const std::int64_t lat = mul32x32(c_.raw, w.raw) - mul32x32(s_.raw, u.raw);  // Q46, |lat| < 2^62
+  const std::int64_t a24 = rshift_round(lat, 22);
+  std::int32_t om_raw = 0;
+  const int sh = 22 - inv.half;  // omega = (a24 y / 2^32) / 2^sh
+  if (a24 >= INT32_MIN && a24 <= INT32_MAX && sh >= 1) {
+    // The high word of the product (truncated), then the rounded shift in 32 bits: one
+    // SMULL and three 32-bit operations (the truncation adds < 2^-32 LSB relative).
+    const auto hi = static_cast<std::int32_t>(mul32x32(static_cast<std::int32_t>(a24), y) >> 32);
+    om_raw = (hi >> sh) + ((hi >> (sh - 1)) & 1);
+  } else {  // |a_lat| >= 128 units/s^2, or v below ~2^-6: the exact 64x32-bit product
+    om_raw = fx::sat32(detail::mul_shift_u32(lat, inv.y, 76 - inv.half));
+  }
+  fx::Rate om = fx::Rate::from_raw(om_raw);
+  if (vdot.raw > cfg_.a_max.raw) { vdot = cfg_.a_max; flags = static_cast<std::uint8_t>(flags | kAccelLimited); }
+  if (vdot.raw < -cfg_.a_max.raw) { vdot = -cfg_.a_max; flags = static_cast<std::uint8_t>(flags | kAccelLimited); }
+  if (om.raw > cfg_.omega_max.raw) { om = cfg_.omega_max; flags = static_cast<std::uint8_t>(flags | kOmegaLimited); }
+  if (om.raw < -cfg_.omega_max.raw) { om = -cfg_.omega_max; flags = static_cast<std::uint8_t>(flags | kOmegaLimited); }
+  return TransformResult{vdot, om, c_, s_, v, flags};  // every field given: no memset first
 }
 
 void FlatnessTransform::effective_input(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept {

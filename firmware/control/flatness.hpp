@@ -12,10 +12,14 @@
 // divides by zero and omega stays bounded by |(u, w)| / v_min before the clamp. The
 // direction before the first valid sample is (c0, s0) from the configuration.
 //
-// Numerics (no division, no floating point): 1/v = fx::rsqrt(vx^2 + vy^2) (Q32 sum
-// of squares, exact; relative error <= 1.7502 * 2^-30, fixed/fixed_math.hpp); c, s are
-// Q1.30 (fx::mul); v_dot and omega are rounded once from 64/128-bit sums.
-// Cost: one rsqrt (<= 133 instructions on M4F) plus ~10 multiplies.
+// Numerics (no division, no floating point): v^2 = vx^2 + vy^2 exact in 64 bits (Q32);
+// 1/v from a normalised reciprocal square root in 32-bit products (rsqrt_norm: count
+// leading zeros, a 96-entry uint16 table, two Newton steps; relative error <= 2^-25,
+// far below the Q15.16 outputs);
+// c, s in Q1.30; v_dot rounded once from a 64-bit sum; omega = (c w - s u) / v from the
+// lateral acceleration narrowed to Q7.24 (saturating at +-128 units/s^2: larger values
+// take an exact 64x32-bit path) times 1/v, rounded once.
+// Cost: ~60 instructions on Cortex-M4F plus ~10 multiplies.
 #pragma once
 
 #include <cstdint>
@@ -57,6 +61,17 @@ struct InvSqrt {
   int k{0};
 };
 [[nodiscard]] InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept;
+
+/// Normalised reciprocal square root of the transform's hot path:
+///   1 / sqrt(X / 2^32) = (y / 2^30) * 2^(half - 16)      for 0 < X < 2^64,
+/// y in (2^30, 2^31) (i.e. (1, 2)), half in [0, 31]. Relative error <= 2^-25 (tests:
+/// every table interval and 10^7 random X). X == 0 is treated as 1.
+/// Cost: clz, one table read, two Newton steps (6 32x32-bit multiplies).
+struct RsqrtNorm {
+  std::uint32_t y{0};
+  std::int32_t half{0};
+};
+[[nodiscard]] RsqrtNorm rsqrt_norm(std::uint64_t X) noexcept;
 
 class FlatnessTransform {
  public:

@@ -15,26 +15,51 @@ using RateGain = fx::Q<20>;
 /// the rate-free filter input gain: Q7.24, range +-128, resolution 6e-8.
 using TimeCoef = fx::Q<24>;
 
-/// A high-resolution internal state (rate estimate, filter state): int64 with 32
-/// fraction bits, the resolution of fx::Pos, so per-period increments of order
-/// dt * LSB are not lost. Never leaves a law class; outputs are narrowed to Q15.16.
-struct Hi32 {
-  std::int64_t raw{0};
-  template <int F>
-  [[nodiscard]] static constexpr Hi32 from(fx::Q<F> q) noexcept {
-    return Hi32{fx::shift_round64(q.raw, F - 32)};
-  }
-  template <int F>
-  [[nodiscard]] constexpr fx::Q<F> as() const noexcept {
-    return fx::Q<F>::from_raw(fx::sat32(fx::shift_round64(raw, 32 - F)));
-  }
+/// A vehicle's state relative to its formation slot: dx = x - (x_r - D), dv = v - v_r
+/// per axis (the STATE_DEV content; what every law works with).
+struct Deviation {
+  fx::Dist dx{}, dy{};
+  fx::Vel dvx{}, dvy{};
+  friend constexpr bool operator==(const Deviation&, const Deviation&) = default;
 };
 
-/// One axis of a vehicle's state as it is used by the laws: absolute position and
-/// rate (measured or estimated).
-struct AxisState {
-  fx::Pos p{};
+/// One axis of a deviation: position and rate.
+struct AxisDev {
+  fx::Dist p{};
   fx::Vel v{};
 };
+
+namespace detail {
+
+/// v / 2^s rounded half up, for 0 < s < 63 (arithmetic shift; exact for every v).
+[[nodiscard]] constexpr FX_INLINE std::int64_t rshift_round(std::int64_t v, int s) noexcept {
+  return (v >> s) + ((v >> (s - 1)) & 1);
+}
+/// a * b as int64: one SMULL on Cortex-M3/M4. On ARMv6-M (Cortex-M0/M0+: no widening
+/// multiply) GCC would call the generic 64x64 __aeabi_lmul (~45 instructions); there
+/// the product is formed from four 16x16 multiplies inline (a = ah 2^16 + al with ah
+/// signed, al unsigned: ah bh 2^32 + (ah bl + al bh) 2^16 + al bl, every partial
+/// product within 32 bits). Exact either way; tested against the plain product.
+[[nodiscard]] constexpr FX_INLINE std::int64_t mul32x32_split(std::int32_t a, std::int32_t b) noexcept {
+  const std::int32_t ah = a >> 16, bh = b >> 16;
+  const auto al = static_cast<std::int32_t>(static_cast<std::uint32_t>(a) & 0xFFFFu);
+  const auto bl = static_cast<std::int32_t>(static_cast<std::uint32_t>(b) & 0xFFFFu);
+  const std::int64_t mid = static_cast<std::int64_t>(ah * bl) + static_cast<std::int64_t>(al * bh);  // |each| < 2^31
+  const auto low = static_cast<std::uint32_t>(al) * static_cast<std::uint32_t>(bl);                  // < 2^32
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(static_cast<std::int64_t>(ah * bh)) << 32) +
+         static_cast<std::int64_t>(static_cast<std::uint64_t>(mid) << 16) + static_cast<std::int64_t>(low);
+}
+[[nodiscard]] constexpr FX_INLINE std::int64_t mul32x32(std::int32_t a, std::int32_t b) noexcept {
+#if defined(__ARM_ARCH_6M__)
+  return mul32x32_split(a, b);
+#else
+  return static_cast<std::int64_t>(a) * b;
+#endif
+}
+/// The Q32 value v (int64) as a 32-bit value with 32 - s fraction bits, rounded and
+/// saturated: the narrowing of every high-resolution state before a 32-bit product.
+[[nodiscard]] constexpr FX_INLINE std::int32_t narrow(std::int64_t v, int s) noexcept { return fx::sat32(rshift_round(v, s)); }
+
+}  // namespace detail
 
 }  // namespace fc

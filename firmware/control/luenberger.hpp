@@ -1,4 +1,5 @@
-// Luenberger observer, paper Eqs. (15)-(19), one axis, discretised in predictor form.
+// Luenberger observer, paper Eqs. (15)-(19), one axis, discretised in predictor form,
+// in deviation coordinates.
 //
 // Continuous (paper Eq. 16): x_hat' = (A1 + A2) x_hat + B1 x_lead + B2 x_r + B3
 // + L (x_m - C x_hat). Its model input differs from the applied control u (which uses
@@ -6,23 +7,28 @@
 // with gain [L1, L2 + kp + cp]; the error poles are the roots of
 // s^2 + L1 s + (kp + cp + L2) (Eq. 18; checked in tests/unit/control).
 //
-// Discrete (what runs here): ZOH double integrator with the known applied input u,
+// Discrete: ZOH double integrator with the known applied input u,
 //   x_hat+ = x_hat + h v_hat + g u + l1 (y - x_hat)
 //   v_hat+ = v_hat + h u + l2 (y - x_hat)          h = dt, g = dt^2 / 2
 // whose error matrix [[1 - l1, dt], [-l2, 1]] has char. polynomial
 // z^2 - (2 - l1) z + (1 - l1 + l2 dt). design::luenberger_coef picks
-//   l1 = 2 - (z1 + z2),  l2 = (z1 z2 - 1 + l1) / dt,  z_j = exp(lambda_j dt)
-// so the discrete error poles equal exp(lambda dt) of the continuous ones exactly (up
-// to the Q30/Q20 quantisation of l1, l2; see docs/control.md).
+//   l1 = 2 - (z1 + z2),  l2 = (z1 z2 - 1 + l1) / dt,  z_j = exp(lambda_j dt).
+// What runs here is the same observer on the deviation from the slot, d = x - S with
+// S(n+1) = S(n) + h v_r + g a_r and v_r(n+1) = v_r(n) + h a_r (exact for the
+// constant-acceleration reference): d_hat = x_hat - S, dv_hat = v_hat - v_r obey the
+// same recursion with the input u - a_r, so the estimates are the same numbers, without
+// any absolute quantity.
 //
 // Use per period: rate() (the prediction for this period, used in the law), then
-// update(y, u) with this period's measurement and applied input.
-// Numerics: x_hat in fx::Pos, v_hat in Hi32 (Q31.32): increments h*u ~ 1e-2 LSB of
-// Q15.16 are kept. Innovation y - x_hat is exact in 64 bits. Cost: 5 multiplies.
+// update(d, u - a_r) with this period's measured deviation and applied input.
+// Numerics: d_hat and dv_hat in 64 bits with 32 fraction bits (increments h u ~ 1e-2
+// LSB of Q15.16 are kept); the innovation d - d_hat narrowed to Q11.20 (saturating at
+// +-2048 units); every product 32x32 -> 64 bits. Cost: 5 multiplies.
 #pragma once
 
+#include <cstdint>
+
 #include "control/formats.hpp"
-#include "control/wide_int.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fc {
@@ -39,33 +45,36 @@ class LuenbergerObserver {
   // State only (16 bytes); the coefficients are passed to update() so that the two
   // axes of a VehicleController share one copy.
 
-  /// Initial estimates (the paper perturbs the initial rate estimate).
-  constexpr void reset(fx::Pos p0, fx::Vel v0) noexcept {
-    p_ = p0;
-    v_ = Hi32::from(v0);
+  /// Initial estimates: deviation d0 and deviation rate dv0 (the paper perturbs the
+  /// initial rate estimate).
+  constexpr void reset(fx::Dist d0, fx::Vel dv0) noexcept {
+    d_ = static_cast<std::int64_t>(d0.raw) * 65536;
+    v_ = static_cast<std::int64_t>(dv0.raw) * 65536;
   }
-  /// Current position and rate estimate (valid for this period, before update()).
-  [[nodiscard]] constexpr fx::Pos position() const noexcept { return p_; }
-  [[nodiscard]] constexpr fx::Vel rate() const noexcept { return v_.as<16>(); }
-  [[nodiscard]] constexpr Hi32 rate_hi() const noexcept { return v_; }
+  /// Current estimates (valid for this period, before update()): deviation and its rate.
+  [[nodiscard]] constexpr fx::Dist deviation() const noexcept { return fx::Dist::from_raw(detail::narrow(d_, 16)); }
+  [[nodiscard]] constexpr fx::Vel rate() const noexcept { return fx::Vel::from_raw(detail::narrow(v_, 16)); }
+  /// The states with 32 fraction bits (tests).
+  [[nodiscard]] constexpr std::int64_t deviation_q32() const noexcept { return d_; }
+  [[nodiscard]] constexpr std::int64_t rate_q32() const noexcept { return v_; }
 
-  /// Advance one period with measurement y and applied input u (linear-model
-  /// acceleration). Never fails; saturates.
-  constexpr void update(const LuenbergerCoef& c, fx::Pos y, fx::Accel u) noexcept {
-    const std::int64_t innov = fx::sub_sat64(y.raw, p_.raw);  // Q32
-    const std::int64_t gu = fx::shift_round64(static_cast<std::int64_t>(c.g.raw) * u.raw, 14);   // Q30*Q16 -> Q32
-    const std::int64_t hu = fx::shift_round64(static_cast<std::int64_t>(c.h.raw) * u.raw, 14);
-    const std::int64_t hv = detail::mul_shift32(v_.raw, c.h.raw, 30);
-    const std::int64_t l1i = detail::mul_shift32(innov, c.l1.raw, 30);
-    const std::int64_t l2i = detail::mul_shift32(innov, c.l2.raw, 20);
-    p_ = fx::Pos::from_raw(fx::add_sat64(p_.raw, fx::add_sat64(fx::add_sat64(hv, gu), l1i)));
-    v_.raw = fx::add_sat64(v_.raw, fx::add_sat64(hu, l2i));
+  /// Advance one period with the measured deviation d and the applied input relative to
+  /// the reference, u - a_r. Never fails; saturates the innovation.
+  constexpr void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev) noexcept {
+    using detail::mul32x32;
+    using detail::rshift_round;
+    const std::int64_t e = static_cast<std::int64_t>(d.raw) * 65536 - d_;            // Q32
+    const std::int32_t innov = detail::narrow(e, 12);                                 // Q20
+    const std::int32_t v16 = detail::narrow(v_, 16);                                  // Q16
+    d_ += rshift_round(mul32x32(c.h.raw, v16) + mul32x32(c.g.raw, u_dev.raw), 14)    // Q46 -> Q32
+          + rshift_round(mul32x32(c.l1.raw, innov), 18);                              // Q50 -> Q32
+    v_ += rshift_round(mul32x32(c.h.raw, u_dev.raw), 14)                              // Q46 -> Q32
+          + rshift_round(mul32x32(c.l2.raw, innov), 8);                               // Q40 -> Q32
   }
-
 
  private:
-  fx::Pos p_{};
-  Hi32 v_{};
+  std::int64_t d_{0};
+  std::int64_t v_{0};
 };
 
 }  // namespace fc

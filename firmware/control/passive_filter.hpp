@@ -1,8 +1,9 @@
-// Passive (first-order) filter rate estimate, paper Eqs. (20)-(22), one axis.
+// Passive (first-order) filter rate estimate, paper Eqs. (20)-(22), one axis, in
+// deviation coordinates.
 //
 // Paper: phi' = -tau phi + k x, x_hat' = tau x - (tau^2 / k) phi + a_r / tau.
-// phi grows without bound with x, so the state kept here is z = (tau / k) phi, a
-// unity-gain low-pass of position (fx::Pos): z' = tau (x - z), and the estimate is
+// phi grows without bound with x, so the state is z = (tau / k) phi, a unity-gain
+// low-pass of position: z' = tau (x - z), and the estimate is
 // x_hat' = tau (x - z) + a_r / tau. k only scales initial-condition errors
 // (phi(0) = (k / tau) z(0); design::z_from_phi / phi_from_z do the mapping).
 //
@@ -11,14 +12,20 @@
 //   v_hat_k = c1 (x_k - z_k) + c2 a_r
 // with q = 1 - alpha, c1 = (1 - q) / (q dt), c2 = dt / 2 + q dt / (1 - q): at steady
 // state v_hat is exact for constant-velocity and constant-acceleration trajectories
-// (derivation in docs/control.md; c1 -> tau, c2 -> 1/tau as dt -> 0). The host computes
-// c1, c2 from the *quantised* alpha, so exactness is limited only by the Q20/Q24
-// rounding of c1, c2 (see docs/control.md for the error bound).
-// Cost: 3 multiplies per period.
+// (docs/control.md). What is kept here is zeta = z - S, the filter state relative to
+// the slot S: with d = x - S, x - z = d - zeta, and the update becomes
+//   zeta <- zeta - (S_k - S_{k-1})  (the slot moved),  zeta += alpha (d_k - zeta)
+// which is the same filter with no absolute quantity (the slot's step is a 64-bit
+// difference the controller forms once per period).
+// Numerics: zeta in 64 bits with 32 fraction bits; d - zeta narrowed to Q11.20
+// (saturating at +-2048 units: the filter's lag v / c1 stays far below it for every
+// speed the formats carry and tau >= 16 / s); products 32x32 -> 64 bits; the estimate
+// rounded once to Q15.16. Cost: 3 multiplies per period.
 #pragma once
 
+#include <cstdint>
+
 #include "control/formats.hpp"
-#include "control/wide_int.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fc {
@@ -33,23 +40,27 @@ class PassiveFilter {
  public:
   // State only (8 bytes); coefficients are passed to step().
 
-  constexpr void reset(fx::Pos z0) noexcept { z_ = z0; }
-  [[nodiscard]] constexpr fx::Pos state() const noexcept { return z_; }
+  /// The state before the first sample: zeta = z - S, given as a deviation.
+  constexpr void reset(fx::Dist zeta0) noexcept { z_ = static_cast<std::int64_t>(zeta0.raw) * 65536; }
+  /// zeta = z - S with 32 fraction bits.
+  [[nodiscard]] constexpr std::int64_t state_q32() const noexcept { return z_; }
 
-  /// Filter this period's position sample x and return the rate estimate.
-  /// Never fails; saturates.
-  constexpr fx::Vel step(const PassiveCoef& c, fx::Pos x, fx::Accel a_r) noexcept {
-    const std::int64_t diff = fx::sub_sat64(x.raw, z_.raw);
-    z_ = fx::Pos::from_raw(fx::add_sat64(z_.raw, detail::mul_shift32(diff, c.alpha.raw, 30)));
-    const std::int64_t r = fx::sub_sat64(x.raw, z_.raw);
-    const std::int64_t v = fx::add_sat64(detail::mul_shift32(r, c.c1.raw, 20),
-                                         fx::shift_round64(static_cast<std::int64_t>(c.c2.raw) * a_r.raw, 8));
-    return Hi32{v}.as<16>();
+  /// Filter this period's deviation sample d after the slot moved by `slot_step` (Q32
+  /// units, S_k - S_{k-1}) and return the (absolute) rate estimate. Never fails;
+  /// saturates.
+  constexpr fx::Vel step(const PassiveCoef& c, fx::Dist d, std::int64_t slot_step, fx::Accel a_r) noexcept {
+    using detail::mul32x32;
+    using detail::rshift_round;
+    const std::int64_t d32 = static_cast<std::int64_t>(d.raw) * 65536;
+    z_ -= slot_step;
+    z_ += rshift_round(mul32x32(c.alpha.raw, detail::narrow(d32 - z_, 12)), 18);  // Q30 * Q20 -> Q32
+    const std::int32_t r = detail::narrow(d32 - z_, 12);                          // Q20
+    const std::int64_t v = mul32x32(c.c1.raw, r) + mul32x32(c.c2.raw, a_r.raw);    // Q40 + Q40
+    return fx::Vel::from_raw(detail::narrow(v, 24));
   }
 
-
  private:
-  fx::Pos z_{};
+  std::int64_t z_{0};
 };
 
 }  // namespace fc

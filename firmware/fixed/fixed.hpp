@@ -25,19 +25,28 @@
 #include <cstdint>
 #include <limits>
 
+/// Forced inlining of the one-line operations of the hot path: at -Os (the target
+/// builds) GCC otherwise keeps many of them as calls, which costs more than the code it
+/// saves (docs/performance.md).
+#define FX_INLINE __attribute__((always_inline))
+
 namespace fx {
 
 // ---------------------------------------------------------------- saturation helpers
 
-/// Clamp a 64-bit value into int32_t.
-[[nodiscard]] constexpr std::int32_t sat32(std::int64_t v) noexcept {
-  if (v > std::numeric_limits<std::int32_t>::max()) return std::numeric_limits<std::int32_t>::max();
-  if (v < std::numeric_limits<std::int32_t>::min()) return std::numeric_limits<std::int32_t>::min();
-  return static_cast<std::int32_t>(v);
+/// Clamp a 64-bit value into int32_t. Written on the two 32-bit halves (v fits iff its
+/// high word is the sign extension of its low word), so the result is a 32-bit value
+/// for the compiler too: clamping through 64-bit compares left GCC multiplying the
+/// clamped value as a 64-bit number later (a 64x64 multiply instead of one SMULL).
+[[nodiscard]] constexpr FX_INLINE std::int32_t sat32(std::int64_t v) noexcept {
+  const auto lo = static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::uint64_t>(v)));
+  const auto hi = static_cast<std::int32_t>(v >> 32);
+  if (hi == (lo >> 31)) return lo;
+  return hi < 0 ? std::numeric_limits<std::int32_t>::min() : std::numeric_limits<std::int32_t>::max();
 }
 
 /// Saturating 64-bit addition.
-[[nodiscard]] constexpr std::int64_t add_sat64(std::int64_t a, std::int64_t b) noexcept {
+[[nodiscard]] constexpr FX_INLINE std::int64_t add_sat64(std::int64_t a, std::int64_t b) noexcept {
   std::int64_t r = 0;
   if (__builtin_add_overflow(a, b, &r)) {
     return (b > 0) ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
@@ -46,7 +55,7 @@ namespace fx {
 }
 
 /// Saturating 64-bit subtraction.
-[[nodiscard]] constexpr std::int64_t sub_sat64(std::int64_t a, std::int64_t b) noexcept {
+[[nodiscard]] constexpr FX_INLINE std::int64_t sub_sat64(std::int64_t a, std::int64_t b) noexcept {
   std::int64_t r = 0;
   if (__builtin_sub_overflow(a, b, &r)) {
     return (b < 0) ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
@@ -56,7 +65,7 @@ namespace fx {
 
 /// Arithmetic shift of a 64-bit value by `shift` bits: right with round-half-up when
 /// shift > 0, left with saturation when shift < 0.
-[[nodiscard]] constexpr std::int64_t shift_round64(std::int64_t v, int shift) noexcept {
+[[nodiscard]] constexpr FX_INLINE std::int64_t shift_round64(std::int64_t v, int shift) noexcept {
   if (shift > 0) {
     // floor(v / 2^s + 1/2) = floor(v / 2^s) + (bit s-1 of v): exact for every v, with
     // no v + half that could overflow near INT64_MAX.
@@ -84,7 +93,7 @@ struct Q {
 
   std::int32_t raw{0};
 
-  [[nodiscard]] static constexpr Q from_raw(std::int32_t r) noexcept { Q q; q.raw = r; return q; }
+  [[nodiscard]] static constexpr FX_INLINE Q from_raw(std::int32_t r) noexcept { Q q; q.raw = r; return q; }
   [[nodiscard]] static constexpr Q zero() noexcept { return from_raw(0); }
   [[nodiscard]] static constexpr Q max() noexcept { return from_raw(std::numeric_limits<std::int32_t>::max()); }
   [[nodiscard]] static constexpr Q min() noexcept { return from_raw(std::numeric_limits<std::int32_t>::min()); }
@@ -109,27 +118,33 @@ struct Q {
     return Q<G>::from_raw(sat32(shift_round64(raw, F - G)));
   }
 
-  friend constexpr bool operator==(Q a, Q b) noexcept { return a.raw == b.raw; }
-  friend constexpr auto operator<=>(Q a, Q b) noexcept { return a.raw <=> b.raw; }
+  friend constexpr FX_INLINE bool operator==(Q a, Q b) noexcept { return a.raw == b.raw; }
+  friend constexpr FX_INLINE auto operator<=>(Q a, Q b) noexcept { return a.raw <=> b.raw; }
 
-  friend constexpr Q operator+(Q a, Q b) noexcept {
-    return from_raw(sat32(static_cast<std::int64_t>(a.raw) + b.raw));
+  // 32-bit add/subtract with the overflow flag (ADDS + a conditional clamp), not a
+  // 64-bit sum clamped afterwards.
+  friend constexpr FX_INLINE Q operator+(Q a, Q b) noexcept {
+    std::int32_t r = 0;
+    if (__builtin_add_overflow(a.raw, b.raw, &r)) r = b.raw > 0 ? std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::min();
+    return from_raw(r);
   }
-  friend constexpr Q operator-(Q a, Q b) noexcept {
-    return from_raw(sat32(static_cast<std::int64_t>(a.raw) - b.raw));
+  friend constexpr FX_INLINE Q operator-(Q a, Q b) noexcept {
+    std::int32_t r = 0;
+    if (__builtin_sub_overflow(a.raw, b.raw, &r)) r = b.raw < 0 ? std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::min();
+    return from_raw(r);
   }
-  friend constexpr Q operator-(Q a) noexcept { return from_raw(sat32(-static_cast<std::int64_t>(a.raw))); }
-  constexpr Q& operator+=(Q b) noexcept { return *this = *this + b; }
-  constexpr Q& operator-=(Q b) noexcept { return *this = *this - b; }
+  friend constexpr FX_INLINE Q operator-(Q a) noexcept { return from_raw(sat32(-static_cast<std::int64_t>(a.raw))); }
+  constexpr FX_INLINE Q& operator+=(Q b) noexcept { return *this = *this + b; }
+  constexpr FX_INLINE Q& operator-=(Q b) noexcept { return *this = *this - b; }
   /// Same-format product, rounded and saturated.
-  friend constexpr Q operator*(Q a, Q b) noexcept {
+  friend constexpr FX_INLINE Q operator*(Q a, Q b) noexcept {
     return from_raw(sat32(shift_round64(static_cast<std::int64_t>(a.raw) * b.raw, F)));
   }
 };
 
 /// Product of two Q numbers in any formats, delivered in format R (rounded, saturated).
 template <int R, int A, int B>
-[[nodiscard]] constexpr Q<R> mul(Q<A> a, Q<B> b) noexcept {
+[[nodiscard]] constexpr FX_INLINE Q<R> mul(Q<A> a, Q<B> b) noexcept {
   return Q<R>::from_raw(sat32(shift_round64(static_cast<std::int64_t>(a.raw) * b.raw, A + B - R)));
 }
 
@@ -186,27 +201,27 @@ struct Pos {
   static constexpr int frac_bits = 32;
   std::int64_t raw{0};
 
-  [[nodiscard]] static constexpr Pos from_raw(std::int64_t r) noexcept { Pos p; p.raw = r; return p; }
+  [[nodiscard]] static constexpr FX_INLINE Pos from_raw(std::int64_t r) noexcept { Pos p; p.raw = r; return p; }
   /// Widen a Q value to an absolute position (exact).
   template <int F>
   [[nodiscard]] static constexpr Pos from(Q<F> q) noexcept {
     return from_raw(shift_round64(q.raw, F - frac_bits));
   }
 
-  friend constexpr bool operator==(Pos a, Pos b) noexcept { return a.raw == b.raw; }
-  friend constexpr auto operator<=>(Pos a, Pos b) noexcept { return a.raw <=> b.raw; }
+  friend constexpr FX_INLINE bool operator==(Pos a, Pos b) noexcept { return a.raw == b.raw; }
+  friend constexpr FX_INLINE auto operator<=>(Pos a, Pos b) noexcept { return a.raw <=> b.raw; }
 
   /// Move by a relative amount (saturating).
   template <int F>
-  [[nodiscard]] constexpr Pos plus(Q<F> d) const noexcept { return from_raw(add_sat64(raw, shift_round64(d.raw, F - frac_bits))); }
-  [[nodiscard]] constexpr Pos plus(Pos d) const noexcept { return from_raw(add_sat64(raw, d.raw)); }
-  [[nodiscard]] constexpr Pos minus(Pos d) const noexcept { return from_raw(sub_sat64(raw, d.raw)); }
+  [[nodiscard]] constexpr FX_INLINE Pos plus(Q<F> d) const noexcept { return from_raw(add_sat64(raw, shift_round64(d.raw, F - frac_bits))); }
+  [[nodiscard]] constexpr FX_INLINE Pos plus(Pos d) const noexcept { return from_raw(add_sat64(raw, d.raw)); }
+  [[nodiscard]] constexpr FX_INLINE Pos minus(Pos d) const noexcept { return from_raw(sub_sat64(raw, d.raw)); }
 };
 
 /// The difference a - b of two absolute positions, narrowed to Q<F> (rounded,
 /// saturated). This is how every spacing error is formed.
 template <int F>
-[[nodiscard]] constexpr Q<F> delta(Pos a, Pos b) noexcept {
+[[nodiscard]] constexpr FX_INLINE Q<F> delta(Pos a, Pos b) noexcept {
   return Q<F>::from_raw(sat32(shift_round64(sub_sat64(a.raw, b.raw), Pos::frac_bits - F)));
 }
 

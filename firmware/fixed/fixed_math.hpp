@@ -44,7 +44,7 @@ namespace detail {
 /// (Cortex-M0/M0+, which has no UMULL) turns a widening multiply into a call of the
 /// generic 64x64 __aeabi_lmul (~45 instructions); this is ~20 inline instructions there.
 /// Elsewhere umul32 is the plain widening multiply (UMULL). Tested against it on the host.
-[[nodiscard]] constexpr std::uint64_t umul32_split(std::uint32_t a, std::uint32_t b) noexcept {
+[[nodiscard]] constexpr FX_INLINE std::uint64_t umul32_split(std::uint32_t a, std::uint32_t b) noexcept {
   const std::uint32_t al = a & 0xFFFFu;
   const std::uint32_t ah = a >> 16;
   const std::uint32_t bl = b & 0xFFFFu;
@@ -54,7 +54,7 @@ namespace detail {
   r += static_cast<std::uint64_t>(ah * bl) << 16;
   return r;
 }
-[[nodiscard]] constexpr std::uint64_t umul32(std::uint32_t a, std::uint32_t b) noexcept {
+[[nodiscard]] constexpr FX_INLINE std::uint64_t umul32(std::uint32_t a, std::uint32_t b) noexcept {
 #if defined(__ARM_ARCH_6M__)
   return umul32_split(a, b);
 #else

@@ -43,7 +43,6 @@ enum class NodeConfigError : std::uint8_t {
   bad_id,              ///< id not in 1..63
   bad_lead,            ///< lead == id, or lead > 63
   bad_lead_lead,       ///< lead_lead == id or == lead, > 63, or set while lead is the reference
-  lead_source,         ///< lead == 0 but the controller tracks a vehicle, or vice versa
   controller,          ///< fc::ControllerConfig::validate() failed (see controller_error())
   reference,           ///< fc::ReferenceConfig::validate() failed
   rate_mismatch,       ///< reference.rate_hz != controller.rate_hz
@@ -61,7 +60,6 @@ enum class NodeConfigError : std::uint8_t {
     case NodeConfigError::bad_id: return "bad_id";
     case NodeConfigError::bad_lead: return "bad_lead";
     case NodeConfigError::bad_lead_lead: return "bad_lead_lead";
-    case NodeConfigError::lead_source: return "lead_source";
     case NodeConfigError::controller: return "controller";
     case NodeConfigError::reference: return "reference";
     case NodeConfigError::rate_mismatch: return "rate_mismatch";
@@ -83,13 +81,14 @@ struct NodeConfig {
                                         ///< is lost), or no_vehicle: none / the reference
 
   // ---- the law and the shared reference
-  /// The law (gains, offsets D = ref_offset and d = lead_offset, estimator, limits).
-  /// lead_source must be Reference exactly when lead == no_vehicle.
+  /// The law (gains, the slot offset D = ref_offset, estimator, limits). The lead is
+  /// the node's business alone (lead, lead_lead and the timing below): the controller
+  /// takes the lead's deviation as the node chose it.
   fc::ControllerConfig controller{};
-  /// Initial estimator states, *relative to the first position sample*: the node calls
-  /// VehicleController::reset() at its first sensor sample with obs_p and filt_z shifted
-  /// by that sample's position (obs_v and beta as given). A node does not know where it
-  /// starts; the simulator's perturbations are differences anyway.
+  /// Initial estimator states, relative to the first position sample and slot (the
+  /// controller starts its estimators at its first step; the node restarts it at its
+  /// first sensor sample). A node does not know where it starts; the simulator's
+  /// perturbations are differences anyway.
   fc::ControllerInit init{};
   fc::ReferenceConfig reference{};      ///< the shared reference polynomial
   std::uint32_t t0_tick{0};             ///< SYNC tick at which the reference's t = 0
@@ -130,8 +129,6 @@ struct NodeConfig {
       (c.lead == no_vehicle || c.lead_lead == c.id || c.lead_lead == c.lead || c.lead_lead > proto::max_vehicle)) {
     return NodeConfigError::bad_lead_lead;
   }
-  const bool tracks_reference = c.controller.lead_source == fc::LeadSource::Reference;
-  if (tracks_reference != (c.lead == no_vehicle)) return NodeConfigError::lead_source;
   if (c.reference.validate() != fc::ReferenceError::Ok) return NodeConfigError::reference;
   if (c.reference.rate_hz != c.controller.rate_hz) return NodeConfigError::rate_mismatch;
   if (c.lead_timeout_ticks < 1 || c.lead_timeout_ticks > max_ticks_limit || c.sensor_timeout_ticks < 1 ||

@@ -55,6 +55,9 @@ VehicleNode::VehicleNode(const NodeConfig& cfg, hal::CanPort& bus, hal::Position
   if (cfg_error_ == NodeConfigError::ok && ctrl_.configure(cfg.controller, cfg.init) != fc::ConfigError::Ok) {
     cfg_error_ = NodeConfigError::controller;  // unreachable after validate(); kept as a guard
   }
+  if (cfg_error_ == NodeConfigError::ok && slot_.configure(cfg.reference, cfg.controller.ref_offset) != fc::ReferenceError::Ok) {
+    cfg_error_ = NodeConfigError::reference;  // unreachable after validate(); kept as a guard
+  }
   if (cfg_error_ == NodeConfigError::ok) {
     // The only division of the node: once, here. blend_ticks in 1..65535.
     blend_inv_q16_ = (q16_one + cfg.blend_ticks / 2u) / cfg.blend_ticks;
@@ -66,14 +69,6 @@ VehicleNode::VehicleNode(const NodeConfig& cfg, hal::CanPort& bus, hal::Position
 
 bool VehicleNode::fresh(const Stream& s, std::uint32_t now) const noexcept {
   return s.heard && !s.seq.stale(now, cfg_.lead_timeout_ticks);
-}
-
-fc::RefSample VehicleNode::reference_at(std::uint32_t now) const noexcept {
-  const std::uint32_t n = now - cfg_.t0_tick;
-  fc::RefSample s;
-  s.axis[0] = fc::reference_axis(cfg_.reference.axis[0], cfg_.reference.rate_hz, n);
-  s.axis[1] = fc::reference_axis(cfg_.reference.axis[1], cfg_.reference.rate_hz, n);
-  return s;
 }
 
 proto::CanState VehicleNode::can_state() const noexcept {
@@ -97,15 +92,9 @@ void VehicleNode::read_sensor(std::uint32_t now) noexcept {
     ++counters_.sensor_misses;
     return;
   }
-  if (!have_sample_) {
-    // Estimator initial states are given relative to the first position (node_config.hpp).
-    fc::ControllerInit init = cfg_.init;
-    init.obs_p[0] = s.x.plus(cfg_.init.obs_p[0]);
-    init.obs_p[1] = s.y.plus(cfg_.init.obs_p[1]);
-    init.filt_z[0] = s.x.plus(cfg_.init.filt_z[0]);
-    init.filt_z[1] = s.y.plus(cfg_.init.filt_z[1]);
-    ctrl_.reset(init);
-  }
+  // Estimator initial states are relative to the first position (node_config.hpp): the
+  // controller takes them at its first step after this reset.
+  if (!have_sample_) ctrl_.reset(cfg_.init);
   sample_ = s;
   have_sample_ = true;
   last_sample_tick_ = now;
@@ -115,8 +104,8 @@ void VehicleNode::read_sensor(std::uint32_t now) noexcept {
 
 void VehicleNode::drain(std::uint32_t now) noexcept {
   std::uint16_t taken = 0;
+  hal::CanFrame& f = rx_frame_;  // a member: no per-frame zeroing (a memset at -Os)
   while (taken < cfg_.rx_budget) {
-    hal::CanFrame f;
     const hal::CanStatus st = bus_.receive(f);
     if (st == hal::CanStatus::empty) break;
     ++taken;
@@ -159,12 +148,12 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
         ++counters_.ignored;
         return;
       }
-      proto::StateDev m;
-      const proto::DecodeStatus ds = proto::decode(f, m, cfg_.scale);
-      if (ds != proto::DecodeStatus::ok) {
-        rejects_.bump(proto::reject_reason(ds));
+      const proto::StateDevResult d = proto::decode_state_dev(f, cfg_.scale);  // by value: no zeroing first
+      if (d.status != proto::DecodeStatus::ok) {
+        rejects_.bump(proto::reject_reason(d.status));
         return;
       }
+      const proto::StateDev& m = d.msg;
       // The counter is the low 4 bits of the sender's tick of the sample. Age 15 is
       // read as "one tick ahead" (the sender saw the SYNC first), not as old.
       std::uint32_t age = (now - m.seq) & (proto::seq_modulus - 1u);
@@ -241,15 +230,9 @@ void VehicleNode::choose_source(std::uint32_t now) noexcept {
 }
 
 Deviation VehicleNode::extrapolated(const Stream& s, std::uint32_t now) const noexcept {
-  // The lead keeps its deviation rate over the frame's age: dx(now) = dx + dvx T. The
-  // reference part of the lead's motion (v_r T + a_r T^2 / 2) is exact already, since
-  // the absolute lead state is rebuilt from the reference at `now` (docs/node.md).
   std::uint32_t ticks = now - s.tick;
   if (ticks > cfg_.lead_timeout_ticks) ticks = cfg_.lead_timeout_ticks;
-  const std::int64_t t_q30 = static_cast<std::int64_t>(ticks) * cfg_.controller.period.raw;  // < 2^47
-  const fx::Time t = fx::Time::from_raw(fx::sat32(fx::shift_round64(t_q30, 30 - fx::Time::frac_bits)));
-  return Deviation{s.dev.dx + fx::mul<16>(s.dev.dvx, t), s.dev.dy + fx::mul<16>(s.dev.dvy, t), s.dev.dvx,
-                   s.dev.dvy};
+  return fc::extrapolate(s.dev, ticks, cfg_.controller.period);
 }
 
 Deviation VehicleNode::blended(const Deviation& target) noexcept {
@@ -277,64 +260,33 @@ bool VehicleNode::send(const proto::EncodeResult& r) noexcept {
 }
 
 void VehicleNode::command_zero(std::uint32_t now) noexcept {
-  hal::ActuatorCommand cmd;
-  cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
-  cmd.tick = now;
-  report_.command = cmd;
-  report_.actuator = actuator_.command(cmd);
+  report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, {}, {}, {}, now};
+  report_.actuator = actuator_.command(report_.command);
 }
 
 void VehicleNode::run_law(std::uint32_t now) noexcept {
-  const fc::RefSample ref = reference_at(now);
-  fc::ControllerInput in;
-  in.tick = now;
-  in.ref = ref;
-  in.x = sample_.x;
-  in.y = sample_.y;
-  in.vx = sample_.vx;
-  in.vy = sample_.vy;
-  in.lead_valid = true;  // the node substitutes the lead itself (blended), see choose_source
-  if (source_ != LeadSource::reference) {
-    const fc::ControllerConfig& c = cfg_.controller;
-    const fx::Dist dlx = c.ref_offset[0] - c.lead_offset[0];  // D_lead = D - d
-    const fx::Dist dly = c.ref_offset[1] - c.lead_offset[1];
-    in.lead.x = ref.axis[0].p.plus(-dlx).plus(dev_used_.dx);
-    in.lead.y = ref.axis[1].p.plus(-dly).plus(dev_used_.dy);
-    in.lead.vx = ref.axis[0].v + dev_used_.dvx;
-    in.lead.vy = ref.axis[1].v + dev_used_.dvy;
-  }
-  in.lead.tick = now;  // already brought to `now` (extrapolated): no further extrapolation
+  // Every field given (no zero-initialisation first); the lead's deviation is zero for
+  // the reference / the lead's ideal slot (choose_source).
+  const fc::ControllerInput in{now, slot_.sample(now - cfg_.t0_tick), sample_.x, sample_.y, sample_.vx, sample_.vy,
+                               dev_used_};
   const fc::ControllerOutput out = ctrl_.step(in);
   report_.control = out;
   report_.law_ran = true;
   // The state frame goes out before the actuator command (docs/protocol.md section 8):
   // in lockstep the world's next SYNC then finds every follower's lead state on the bus.
-  publish_state(now, ref);
+  publish_state(now);
 
-  hal::ActuatorCommand cmd;
-  cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
-  cmd.v_dot = out.v_dot;
-  cmd.omega = out.omega;
-  cmd.tick = now;
-  report_.command = cmd;
-  report_.actuator = actuator_.command(cmd);
+  report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, out.v_dot, {}, out.omega, now};
+  report_.actuator = actuator_.command(report_.command);
   if ((out.flags & (fc::kAccelLimited | fc::kOmegaLimited)) != 0 || report_.actuator == hal::ActuatorStatus::saturated) {
     report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::actuator_limited);
   }
 }
 
-void VehicleNode::publish_state(std::uint32_t now, const fc::RefSample& ref) noexcept {
-  const fc::ControllerConfig& c = cfg_.controller;
-  const fc::VehicleState& p = report_.control.publish;
-  proto::StateDev m;
-  m.vehicle = cfg_.id;
-  m.seq = static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u));
-  m.dx = fx::delta<16>(p.x, ref.axis[0].p.plus(-c.ref_offset[0]));
-  m.dy = fx::delta<16>(p.y, ref.axis[1].p.plus(-c.ref_offset[1]));
-  m.dvx = p.vx - ref.axis[0].v;
-  m.dvy = p.vy - ref.axis[1].v;
-  m.has_velocity = true;
-  const proto::EncodeResult r = proto::encode(m, cfg_.scale);
+void VehicleNode::publish_state(std::uint32_t now) noexcept {
+  const fc::Deviation& p = report_.control.publish;
+  const proto::EncodeResult r = proto::encode_state_dev(
+      cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
   if (r.clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
   report_.published = send(r);
 }
@@ -395,16 +347,26 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   ++counters_.steps;
   counters_.ticks_missed += t.missed;
 
-  report_ = StepReport{};
+  // A new report, field by field (StepReport{} is a 92-byte memset at -Os, per period).
   report_.tick = now;
+  report_.mode = proto::Mode::init;
+  report_.source = LeadSource::reference;
+  report_.faults = 0;
+  report_.lead_dev = Deviation{};
+  report_.control = fc::ControllerOutput{now, {}, {}, {}, {}, Deviation{}, 0};
+  report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, {}, {}, {}, now};
+  report_.actuator = hal::ActuatorStatus::ok;
+  report_.frames_taken = 0;
+  report_.law_ran = false;
+  report_.published = false;
+  report_.status_sent = false;
 
   if (cfg_error_ != NodeConfigError::ok) {
     report_.mode = proto::Mode::fault;
     report_.faults = proto::fault::config_error;
     // Drain so that the queue does not overflow; nothing received is used.
     std::uint16_t n = 0;
-    hal::CanFrame f;
-    while (n < max_rx_budget && bus_.receive(f) != hal::CanStatus::empty) ++n;
+    while (n < max_rx_budget && bus_.receive(rx_frame_) != hal::CanStatus::empty) ++n;
     report_.frames_taken = n;
     command_zero(now);
   } else {

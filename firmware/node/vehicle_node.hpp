@@ -11,8 +11,11 @@
 //                track the lead's ideal slot (reference tracking, the paper's case 2
 //                limit). Every change of the lead source ramps linearly over
 //                cfg.blend_ticks, so the commands never jump on loss or recovery.
-//   4. law:      fc::VehicleController::step() with the lead's absolute state
-//                reconstructed from the shared reference: x_lead = x_r - D_lead + dx_lead
+//   4. law:      the own slot at this tick (fc::SlotTrajectory, advanced incrementally),
+//                then fc::VehicleController::step() with the lead's deviation as
+//                chosen in 3 (fresh and extrapolated, the lead's lead's, held, blended
+//                or zero: the lead's ideal slot). All in deviations: the slot is the
+//                only absolute quantity of the period.
 //   5. publish:  own STATE_DEV frame (every period, before the command: docs/protocol.md
 //                section 8)
 //   6. actuate:  Actuator::command(); then STATUS (every status period, with mode, fault
@@ -32,6 +35,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "control/slot.hpp"
 #include "control/vehicle_controller.hpp"
 #include "fixed/fixed.hpp"
 #include "hal/actuator.hpp"
@@ -65,11 +69,7 @@ enum class LeadSource : std::uint8_t {
 }
 
 /// A vehicle's state relative to its formation slot (the STATE_DEV content).
-struct Deviation {
-  fx::Dist dx{}, dy{};
-  fx::Vel dvx{}, dvy{};
-  friend constexpr bool operator==(const Deviation&, const Deviation&) = default;
-};
+using Deviation = fc::Deviation;
 
 /// Traffic statistics beyond the per-reason rejection counters (all wrap at 2^32).
 struct NodeCounters {
@@ -159,13 +159,12 @@ class VehicleNode {
   [[nodiscard]] Deviation extrapolated(const Stream& s, std::uint32_t now) const noexcept;
   void run_law(std::uint32_t now) noexcept;
   void command_zero(std::uint32_t now) noexcept;
-  void publish_state(std::uint32_t now, const fc::RefSample& ref) noexcept;
+  void publish_state(std::uint32_t now) noexcept;
   void send_status() noexcept;
   void send_ref_check() noexcept;
   void schedule(std::uint32_t now) noexcept;
   bool send(const proto::EncodeResult& r) noexcept;
   [[nodiscard]] bool fresh(const Stream& s, std::uint32_t now) const noexcept;
-  [[nodiscard]] fc::RefSample reference_at(std::uint32_t now) const noexcept;
   [[nodiscard]] proto::CanState can_state() const noexcept;
 
   const NodeConfig& cfg_;
@@ -174,6 +173,7 @@ class VehicleNode {
   hal::Actuator& actuator_;
 
   fc::VehicleController ctrl_{};
+  fc::SlotTrajectory slot_{};
   Stream lead_{};
   Stream lead_lead_{};
   proto::RejectCounters rejects_{};
@@ -181,6 +181,7 @@ class VehicleNode {
   StepReport report_{};
 
   hal::PositionSample sample_{};
+  hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call)
   Deviation hold_dev_{};
   Deviation blend_from_{};
   Deviation dev_used_{};
@@ -203,8 +204,10 @@ class VehicleNode {
   bool ref_mismatch_{false};
 };
 
-// RAM of one node object (docs/node.md, "RAM"): controller <= 256 bytes, two streams,
-// counters, the last report. The HAL objects and the configuration are not included.
-static_assert(sizeof(VehicleNode) <= 768, "VehicleNode must stay within 768 bytes of RAM");
+// RAM of one node object (docs/node.md, "RAM"): controller <= 192 bytes, the slot
+// trajectory's incremental state (236 bytes: what replaced evaluating the reference
+// polynomial every period), two streams, counters, the last report. The HAL objects
+// and the configuration are not included.
+static_assert(sizeof(VehicleNode) <= 896, "VehicleNode must stay within 896 bytes of RAM");
 
 }  // namespace fnode

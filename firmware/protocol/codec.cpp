@@ -1,6 +1,8 @@
 // Encoders and decoders of messages.hpp. The layouts are documented there and in
 // docs/protocol.md; host_sim/tools/gen_dbc.py carries the same numbers for the DBC.
+#include <bit>
 #include <cstdint>
+#include <array>
 
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
@@ -19,7 +21,7 @@ constexpr std::uint64_t seq_of(std::uint8_t s) noexcept { return s & (seq_modulu
 /// +-limit; sets `flag` in `clamped` when clamping happened. In 32 bits: for a shift
 /// s = 16 - frac in [0, 16] the rounded value (v >> s) + bit s-1 fits int32, and is the
 /// same number fx::shift_round64 forms in 64 bits.
-constexpr std::int32_t to_code(std::int32_t raw16, int frac, std::int32_t limit, std::uint8_t flag,
+constexpr FX_INLINE std::int32_t to_code(std::int32_t raw16, int frac, std::int32_t limit, std::uint8_t flag,
                                std::uint8_t& clamped) noexcept {
   const int sh = fx::Dist::frac_bits - frac;
   const std::int32_t c = sh <= 0 ? raw16 : (raw16 >> sh) + ((raw16 >> (sh - 1)) & 1);
@@ -36,7 +38,7 @@ constexpr std::int32_t to_code(std::int32_t raw16, int frac, std::int32_t limit,
 
 /// Inverse of to_code for |code| <= limit + 1 < 2^30 (no overflow for frac <= 16):
 /// code * 2^(16 - frac), formed modulo 2^32 like the int32 result it is narrowed to.
-constexpr std::int32_t from_code(std::int64_t code, int frac) noexcept {
+constexpr FX_INLINE std::int32_t from_code(std::int64_t code, int frac) noexcept {
   return static_cast<std::int32_t>(static_cast<std::uint32_t>(code) << (fx::Dist::frac_bits - frac));
 }
 
@@ -160,48 +162,90 @@ DecodeStatus decode(const hal::CanFrame& f, Sync& out) noexcept {
 }
 
 // ---------------------------------------------------------------- STATE_DEV
+//
+// The hot path of every period (one decode per lead frame, one encode per period), so
+// the payload is handled as two little-endian 32-bit words with constant shifts and
+// masks: lo = dx | dy << 15 | (dvx & 3) << 30, hi = dvx >> 2 | dvy << 13 | seq << 28,
+// which is the documented bit layout (bits 0..63). Same frames as the generic packing
+// (tests/unit/protocol compare both for every code).
+
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "STATE_DEV word packing assumes a little-endian CPU");
+
+constexpr std::uint32_t kDevMask = (1u << dev_bits) - 1u;
+
+/// A 15-bit field as int32 (two's complement, sign-extended).
+constexpr std::int32_t sext15(std::uint32_t v) noexcept {
+  return static_cast<std::int32_t>((v & kDevMask) ^ 0x4000u) - 0x4000;
+}
+
+}  // namespace
+
+EncodeResult encode_state_dev(std::uint8_t vehicle, std::uint8_t seq, fx::Dist dx, fx::Dist dy, fx::Vel dvx, fx::Vel dvy,
+                              bool has_velocity, DevScale sc) noexcept {
+  if (vehicle < min_vehicle || vehicle > max_vehicle) {
+    EncodeResult r;
+    r.status = EncodeStatus::bad_node;
+    return r;
+  }
+  std::uint8_t clamped = 0;
+  const auto cx = static_cast<std::uint32_t>(to_code(dx.raw, sc.pos_frac(), dev_limit, 1u, clamped));
+  const auto cy = static_cast<std::uint32_t>(to_code(dy.raw, sc.pos_frac(), dev_limit, 2u, clamped));
+  std::uint32_t cvx = static_cast<std::uint32_t>(-dev_limit - 1), cvy = cvx;  // "not available"
+  if (has_velocity) {
+    cvx = static_cast<std::uint32_t>(to_code(dvx.raw, sc.vel_frac(), dev_limit, 4u, clamped));
+    cvy = static_cast<std::uint32_t>(to_code(dvy.raw, sc.vel_frac(), dev_limit, 8u, clamped));
+  }
+  const std::uint32_t lo = (cx & kDevMask) | ((cy & kDevMask) << 15) | ((cvx & 3u) << 30);
+  const std::uint32_t hi = ((cvx & kDevMask) >> 2) | ((cvy & kDevMask) << 13) |
+                           (static_cast<std::uint32_t>(seq_of(seq)) << 28);
+  // Every field given, the payload from the two words: no zero-initialisation first (at
+  // -Os GCC zeroes even a 16-byte struct with a memset call).
+  return EncodeResult{hal::CanFrame{(static_cast<std::uint32_t>(Kind::state_dev) << node_bits) | vehicle,
+                                    frame_length(Kind::state_dev), false, false,
+                                    std::bit_cast<std::array<std::uint8_t, 8>>(std::array<std::uint32_t, 2>{lo, hi})},
+                      EncodeStatus::ok, clamped};
+}
 
 EncodeResult encode(const StateDev& m, DevScale sc) noexcept {
-  EncodeResult r = start(Kind::state_dev, m.vehicle);
-  if (!r.ok()) return r;
-  std::uint64_t w = 0;
-  put_s(w, 0, dev_bits, to_code(m.dx.raw, sc.pos_frac(), dev_limit, 1u, r.clamped));
-  put_s(w, 15, dev_bits, to_code(m.dy.raw, sc.pos_frac(), dev_limit, 2u, r.clamped));
-  if (m.has_velocity) {
-    put_s(w, 30, dev_bits, to_code(m.dvx.raw, sc.vel_frac(), dev_limit, 4u, r.clamped));
-    put_s(w, 45, dev_bits, to_code(m.dvy.raw, sc.vel_frac(), dev_limit, 8u, r.clamped));
-  } else {
-    put_s(w, 30, dev_bits, -dev_limit - 1);
-    put_s(w, 45, dev_bits, -dev_limit - 1);
+  return encode_state_dev(m.vehicle, m.seq, m.dx, m.dy, m.dvx, m.dvy, m.has_velocity, sc);
+}
+
+StateDevResult decode_state_dev(const hal::CanFrame& f, DevScale sc) noexcept {
+  constexpr std::uint32_t kId0 = static_cast<std::uint32_t>(Kind::state_dev) << node_bits;
+  // Fast acceptance of a well-formed STATE_DEV (standard id of this kind, node 1..63,
+  // 8 bytes); anything else gets check_frame's exact reason.
+  const std::uint32_t node = f.id - kId0;
+  if (f.extended || f.remote || node < min_vehicle || node > max_vehicle || f.len != frame_length(Kind::state_dev)) {
+    const DecodeStatus s = check_frame(f, Kind::state_dev);
+    return StateDevResult{s != DecodeStatus::ok ? s : DecodeStatus::unknown_id, {}};
   }
-  put(w, 60, seq_bits, seq_of(m.seq));
-  return finish(r, w);
+  const auto words = std::bit_cast<std::array<std::uint32_t, 2>>(f.data);
+  const std::uint32_t lo = words[0], hi = words[1];
+  const std::int32_t na = -dev_limit - 1;
+  const std::int32_t cx = sext15(lo);
+  const std::int32_t cy = sext15(lo >> 15);
+  const std::int32_t cvx = sext15((lo >> 30) | (hi << 2));
+  const std::int32_t cvy = sext15(hi >> 13);
+  if (cx == na || cy == na) return StateDevResult{DecodeStatus::out_of_range, {}};  // position is mandatory
+  if ((cvx == na) != (cvy == na)) return StateDevResult{DecodeStatus::out_of_range, {}};
+  const bool has_v = cvx != na;
+  const auto at_limit_bits = static_cast<std::uint8_t>(
+      (at_limit(cx, dev_limit) ? 1u : 0u) | (at_limit(cy, dev_limit) ? 2u : 0u) |
+      (has_v && at_limit(cvx, dev_limit) ? 4u : 0u) | (has_v && at_limit(cvy, dev_limit) ? 8u : 0u));
+  return StateDevResult{DecodeStatus::ok,
+                        StateDev{static_cast<std::uint8_t>(node), static_cast<std::uint8_t>(hi >> 28),
+                                 fx::Dist::from_raw(from_code(cx, sc.pos_frac())),
+                                 fx::Dist::from_raw(from_code(cy, sc.pos_frac())),
+                                 fx::Vel::from_raw(has_v ? from_code(cvx, sc.vel_frac()) : 0),
+                                 fx::Vel::from_raw(has_v ? from_code(cvy, sc.vel_frac()) : 0), has_v, at_limit_bits}};
 }
 
 DecodeStatus decode(const hal::CanFrame& f, StateDev& out, DevScale sc) noexcept {
-  std::uint8_t node = 0;
-  std::uint64_t w = 0;
-  const DecodeStatus s = open(f, Kind::state_dev, node, w);
-  if (s != DecodeStatus::ok) return s;
-  const std::int64_t na = -dev_limit - 1;
-  const std::int64_t cx = get_s(w, 0, dev_bits);
-  const std::int64_t cy = get_s(w, 15, dev_bits);
-  const std::int64_t cvx = get_s(w, 30, dev_bits);
-  const std::int64_t cvy = get_s(w, 45, dev_bits);
-  if (cx == na || cy == na) return DecodeStatus::out_of_range;  // position is mandatory
-  if ((cvx == na) != (cvy == na)) return DecodeStatus::out_of_range;
-  const bool has_v = cvx != na;
-  out.vehicle = node;
-  out.seq = static_cast<std::uint8_t>(get_u(w, 60, seq_bits));
-  out.dx = fx::Dist::from_raw(from_code(cx, sc.pos_frac()));
-  out.dy = fx::Dist::from_raw(from_code(cy, sc.pos_frac()));
-  out.has_velocity = has_v;
-  out.dvx = fx::Vel::from_raw(has_v ? from_code(cvx, sc.vel_frac()) : 0);
-  out.dvy = fx::Vel::from_raw(has_v ? from_code(cvy, sc.vel_frac()) : 0);
-  out.at_limit = static_cast<std::uint8_t>((at_limit(cx, dev_limit) ? 1u : 0u) | (at_limit(cy, dev_limit) ? 2u : 0u) |
-                                           (has_v && at_limit(cvx, dev_limit) ? 4u : 0u) |
-                                           (has_v && at_limit(cvy, dev_limit) ? 8u : 0u));
-  return DecodeStatus::ok;
+  const StateDevResult r = decode_state_dev(f, sc);
+  if (r.status == DecodeStatus::ok) out = r.msg;
+  return r.status;
 }
 
 // ---------------------------------------------------------------- positions, velocities

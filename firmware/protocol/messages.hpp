@@ -292,6 +292,19 @@ struct Status {
 
 [[nodiscard]] EncodeResult encode(const Sync& m) noexcept;
 [[nodiscard]] EncodeResult encode(const StateDev& m, DevScale s) noexcept;
+/// encode() of a STATE_DEV from its fields (the node's hot path: no message struct to
+/// build first). Same frame as encode(StateDev{vehicle, seq, dx, dy, dvx, dvy, has_velocity}).
+[[nodiscard]] EncodeResult encode_state_dev(std::uint8_t vehicle, std::uint8_t seq, fx::Dist dx, fx::Dist dy,
+                                            fx::Vel dvx, fx::Vel dvy, bool has_velocity, DevScale s) noexcept;
+
+/// decode() of a STATE_DEV by value (the node's hot path: the result is built in place,
+/// with no zero-initialisation of a message first). msg is meaningful only when
+/// status == ok.
+struct StateDevResult {
+  DecodeStatus status{DecodeStatus::ok};
+  StateDev msg{};
+};
+[[nodiscard]] StateDevResult decode_state_dev(const hal::CanFrame& f, DevScale s) noexcept;
 [[nodiscard]] EncodeResult encode(const StateAbsPos& m) noexcept;
 [[nodiscard]] EncodeResult encode(const SensorPos& m) noexcept;
 [[nodiscard]] EncodeResult encode(const StateAbsVel& m) noexcept;

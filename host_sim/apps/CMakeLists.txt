@@ -25,3 +25,8 @@ target_link_libraries(formation-vehicle PRIVATE formation_vehicle CLI11::CLI11)
 # A vehicle's NodeConfig as a constexpr literal, for target images (docs/board.md).
 add_executable(formation-node-config formation_node_config.cpp)
 target_link_libraries(formation-node-config PRIVATE formation_vehicle CLI11::CLI11)
+
+# Accuracy benchmark: the fixed-point batch run against the double-precision discrete
+# model of the same laws and timing (host_sim/sim/accuracy.hpp).
+add_executable(formation-accuracy formation_accuracy.cpp)
+target_link_libraries(formation-accuracy PRIVATE formation_accuracy CLI11::CLI11)

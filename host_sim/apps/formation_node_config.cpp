@@ -31,9 +31,6 @@ const char* rate_name(fc::RateSource r) {
   }
   return "?";
 }
-const char* lead_name(fc::LeadSource s) {
-  return s == fc::LeadSource::Reference ? "fc::LeadSource::Reference" : "fc::LeadSource::Vehicle";
-}
 
 void q(const char* field, std::int32_t raw) { std::printf("  c.%s.raw = %d;\n", field, raw); }
 
@@ -61,16 +58,14 @@ int main(int argc, char** argv) {
     std::printf("  c.id = %u;\n  c.lead = %u;\n  c.lead_lead = %u;\n", c.id, c.lead, c.lead_lead);
     std::printf("  c.controller.rate_hz = %u;\n", k.rate_hz);
     q("controller.period", k.period.raw);
-    std::printf("  c.controller.lead_max_age = %u;\n", k.lead_max_age);
-    std::printf("  c.controller.law = %s;\n  c.controller.rate_source = %s;\n  c.controller.lead_source = %s;\n",
-                law_name(k.law), rate_name(k.rate_source), lead_name(k.lead_source));
+    std::printf("  c.controller.law = %s;\n  c.controller.rate_source = %s;\n", law_name(k.law),
+                rate_name(k.rate_source));
     q("controller.lf.kp", k.lf.kp.raw);
     q("controller.lf.kv", k.lf.kv.raw);
     q("controller.lf.cp", k.lf.cp.raw);
     q("controller.lf.cv", k.lf.cv.raw);
     for (int a = 0; a < 2; ++a) {
       std::printf("  c.controller.ref_offset[%d].raw = %d;\n", a, k.ref_offset[a].raw);
-      std::printf("  c.controller.lead_offset[%d].raw = %d;\n", a, k.lead_offset[a].raw);
     }
     q("controller.luenberger.l1", k.luenberger.l1.raw);
     q("controller.luenberger.l2", k.luenberger.l2.raw);

@@ -203,7 +203,9 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
       if (!world.command_fresh(i)) ++r.late_commands;
       if (osc) omega_sc[i].feed(om, kOmegaBand);
       const sim::UnicycleState& x = world.states()[i];
-      const double ex = fast::to_double(c.publish.vx), ey = fast::to_double(c.publish.vy);
+      // The rate estimate the law used: published as a deviation from the reference rate.
+      const auto vr = s.reference.velocity(t);
+      const double ex = vr.x + fast::to_double(c.publish.dvx), ey = vr.y + fast::to_double(c.publish.dvy);
       if (t >= 1.0) {
         const double tx = x.v * std::cos(x.psi), ty = x.v * std::sin(x.psi);
         const double ang = std::atan2(tx * ey - ty * ex, tx * ex + ty * ey);

@@ -86,6 +86,10 @@ double passive_steady_z(const fc::PassiveCoef& coef, double x, double v, double 
   return x - (B * v + A);
 }
 
+double passive_initial_z(const fc::PassiveCoef& coef, double v, double a, double dt) {
+  return passive_steady_z(coef, -v * dt + a * dt * dt / 2, v - a * dt, a, dt);
+}
+
 fc::RateFreeCoef rate_free_coef(const RateFreeParams& p, double dt) {
   check_dt(dt);
   if (!(p.tau1 > 0)) throw std::invalid_argument("rate_free_coef: tau1 must be > 0");
@@ -118,15 +122,12 @@ fc::ControllerConfig make_controller_config(const PhysicalParams& p) {
   fc::ControllerConfig c;
   c.rate_hz = static_cast<std::uint32_t>(p.rate_hz);
   c.period = q_checked<30>(dt, "period");
-  c.lead_max_age = p.lead_max_age;
   c.law = p.law;
   c.rate_source = p.rate_source;
-  c.lead_source = p.lead_source;
   c.lf = fc::LfGains{q_checked<16>(p.lf.kp, "kp"), q_checked<16>(p.lf.kv, "kv"), q_checked<16>(p.lf.cp, "cp"),
                      q_checked<16>(p.lf.cv, "cv")};
   for (std::size_t a = 0; a < 2; ++a) {
     c.ref_offset[a] = q_checked<16>(p.ref_offset[a], "ref_offset");
-    c.lead_offset[a] = q_checked<16>(p.lead_offset[a], "lead_offset");
   }
   if (p.rate_source == fc::RateSource::Luenberger) {
     c.luenberger = luenberger_coef(luenberger_poles(p.luenberger, p.lf.kp + p.lf.cp), dt);
@@ -219,8 +220,6 @@ std::vector<PhysicalParams> formation_params(const FormationSpec& f, const Physi
     }
     PhysicalParams p = base;
     p.ref_offset = ref_offset(f, i);
-    p.lead_offset = lead_offset(f, i);
-    p.lead_source = l < 0 ? fc::LeadSource::Reference : fc::LeadSource::Vehicle;
     out.push_back(p);
   }
   return out;

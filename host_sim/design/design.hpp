@@ -62,6 +62,13 @@ double phi_from_z(double z, double tau, double k);
 /// z = x - r, r = B v + A, B = q dt/(1-q), A = -q a dt (dt/2 + B)/(1-q), using the
 /// quantised alpha of `coef`.
 double passive_steady_z(const fc::PassiveCoef& coef, double x, double v, double a, double dt);
+/// The passive filter's state before its first sample, relative to the first position,
+/// for a vehicle moving with velocity v and acceleration a at that sample: the discrete
+/// steady state one period earlier (x = -v dt + a dt^2 / 2, velocity v - a dt), so that
+/// the filter, which folds in the current sample first, gives the steady-state (exact)
+/// rate estimate at the first sample. The one computation of the filter's start
+/// (vehicle processes, batch, single-process runs, tests; docs/control.md).
+double passive_initial_z(const fc::PassiveCoef& coef, double v, double a, double dt);
 
 /// Rate-free law (Eqs. 24-28) and its passive filter for the transform (tau2, k2).
 struct RateFreeParams {
@@ -84,13 +91,10 @@ struct TransformParams {
 /// Everything of one vehicle's controller in physical units.
 struct PhysicalParams {
   double rate_hz{100};
-  std::uint16_t lead_max_age{10};       ///< periods; older lead broadcasts count as lost
   fc::Law law{fc::Law::LeaderFollower};
   fc::RateSource rate_source{fc::RateSource::Measured};
-  fc::LeadSource lead_source{fc::LeadSource::Vehicle};
   LfGains lf{};
   std::array<double, 2> ref_offset{};   ///< D (paper convention: x_r - x in formation)
-  std::array<double, 2> lead_offset{};  ///< d = D - D_lead
   LuenbergerParams luenberger{};        ///< the paper's L (poles via Eq. 18)
   PassiveParams passive{};
   RateFreeParams rate_free{};

@@ -30,14 +30,12 @@ SingleRunResult run_single_process(const SingleRunOptions& opt) {
 
   const PhysicalParams base = paper_params(opt.gain_case, opt.law, opt.rate_source, opt.rate_hz, opt.defaults);
   const std::vector<PhysicalParams> params = formation_params(f, base);
-  fc::Reference reference;
-  if (reference.configure(make_reference(f.reference, opt.rate_hz)) != fc::ReferenceError::Ok) {
-    throw std::invalid_argument("run_single_process: reference");
-  }
+  const fc::ReferenceConfig reference = make_reference(f.reference, opt.rate_hz);
 
   std::vector<sim::UnicycleState> truth(n);
   std::vector<fc::VehicleController> ctl(n);
-  std::vector<fc::VehicleState> published(n);
+  std::vector<fc::SlotTrajectory> slots(n);
+  std::vector<fc::Deviation> published(n);
   std::vector<int> leads(n);
   std::vector<double> desired(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -55,17 +53,21 @@ SingleRunResult run_single_process(const SingleRunOptions& opt) {
     p.transform.heading0 = e.heading;
     const fc::ControllerConfig cfg = make_controller_config(p);
     const std::array<double, 2> pos{s.x, s.y}, vel{s.v * std::cos(s.psi), s.v * std::sin(s.psi)};
-    fc::ControllerInit ci;
+    fc::ControllerInit ci;  // relative to the first position (vehicle_controller.hpp)
     for (std::size_t a = 0; a < 2; ++a) {
-      ci.obs_p[a] = fx::host::to_pos(pos[a]);
       ci.obs_v[a] = fx::host::to_q<16>(vel[a] + e.rate_estimate[a]);
-      // z before the first sample: the discrete steady state one period earlier
-      const double acc = f.reference.a[a];
-      const double z = passive_steady_z(cfg.passive, pos[a] - vel[a] * dt + acc * dt * dt / 2, vel[a] - acc * dt, acc, dt);
+      const double z = passive_initial_z(cfg.passive, vel[a], f.reference.a[a], dt);
       ci.filt_z[a] = fx::host::to_pos(z + z_from_phi(e.phi[a], p.passive.tau, p.passive.k));
     }
     if (ctl[i].configure(cfg, ci) != fc::ConfigError::Ok) throw std::invalid_argument("run_single_process: configure");
-    published[i] = fc::VehicleState{ci.obs_p[0], ci.obs_p[1], fx::host::to_q<16>(vel[0]), fx::host::to_q<16>(vel[1]), 0};
+    if (slots[i].configure(reference, cfg.ref_offset) != fc::ReferenceError::Ok) {
+      throw std::invalid_argument("run_single_process: reference");
+    }
+    // What a lead "sent" before tick 0: its deviation and velocity deviation at t = 0.
+    const fc::SlotSample s0 = slots[i].closed_form(0);
+    published[i] = fc::Deviation{fx::delta<16>(fx::host::to_pos(pos[0]), s0.axis[0].p),
+                                 fx::delta<16>(fx::host::to_pos(pos[1]), s0.axis[1].p),
+                                 fx::host::to_q<16>(vel[0]) - s0.axis[0].v, fx::host::to_q<16>(vel[1]) - s0.axis[1].v};
   }
 
   sim::FormationMetrics metrics(leads, desired);
@@ -83,21 +85,21 @@ SingleRunResult run_single_process(const SingleRunOptions& opt) {
     r.omega_max = fx::host::to_double(c0.transform.omega_max);
   }
   const long steps = std::lround(opt.duration * opt.rate_hz);
-  std::vector<fc::VehicleState> next(n);
+  std::vector<fc::Deviation> next(n);
+  const fx::Coef period = make_controller_config(params[0]).period;
   for (long k = 0; k < steps; ++k) {
     const auto tick = static_cast<std::uint32_t>(k);
-    const fc::RefSample ref = reference.sample(tick);
     for (std::size_t i = 0; i < n; ++i) {
       const sim::UnicycleState& s = truth[i];
       fc::ControllerInput in;
       in.tick = tick;
-      in.ref = ref;
+      in.slot = slots[i].sample(tick);
       in.x = fx::host::to_pos(s.x);
       in.y = fx::host::to_pos(s.y);
       in.vx = fx::host::to_q<16>(s.v * std::cos(s.psi));
       in.vy = fx::host::to_q<16>(s.v * std::sin(s.psi));
-      if (leads[i] >= 0) in.lead = published[static_cast<std::size_t>(leads[i])];
-      in.lead_valid = true;
+      // The lead's state of the previous period, one period old (as on the bus).
+      if (leads[i] >= 0) in.lead = fc::extrapolate(published[static_cast<std::size_t>(leads[i])], k == 0 ? 0u : 1u, period);
       const fc::ControllerOutput out = ctl[i].step(in);
       next[i] = out.publish;
       const double vdot = fx::host::to_double(out.v_dot), om = fx::host::to_double(out.omega);

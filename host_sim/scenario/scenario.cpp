@@ -373,6 +373,47 @@ Scenario parse(const toml::table& root, const std::string& file) {
     s.reference.p0 = r.opt_vec2("p0", s.reference.p0);
     s.reference.v0 = r.opt_vec2("v0", s.reference.v0);
     s.reference.a = r.opt_vec2("a", s.reference.a);
+    // Ranges of the firmware's formats over the whole run (docs/numerics.md, "Ranges"):
+    // the slot positions are fx::Pos (+-2^31 units), the reference rate and acceleration
+    // Q15.16 (+-2^15); half of each is the limit, leaving the other half to the
+    // vehicles' own deviations, speeds and commands.
+    constexpr double kPosLimit = 1073741824.0;  // 2^30 units
+    constexpr double kVelLimit = 16384.0;       // 2^14 units per TU
+    constexpr double kAccLimit = 16384.0;       // 2^14 units per TU^2
+    const double T = s.sim.duration;
+    const auto& ref = s.reference;
+    for (int a = 0; a < 2; ++a) {
+      const char* axis = a == 0 ? "x" : "y";
+      const double p0 = a == 0 ? ref.p0.x : ref.p0.y, v0 = a == 0 ? ref.v0.x : ref.v0.y, acc = a == 0 ? ref.a.x : ref.a.y;
+      if (std::fabs(acc) > kAccLimit) {
+        r.fail_at("a", std::string("the reference acceleration on ") + axis + " (" + fmt_num(acc) +
+                           " DU/TU^2) exceeds the firmware's limit of 16384 (Q15.16, half its range)");
+      }
+      const double v_end = v0 + acc * T;
+      if (std::fabs(v0) > kVelLimit || std::fabs(v_end) > kVelLimit) {
+        r.fail_at(std::fabs(v0) > kVelLimit ? "v0" : "a",
+                  std::string("the reference speed on ") + axis + " reaches " + fmt_num(std::fabs(v_end) > std::fabs(v0) ? v_end : v0) +
+                      " DU/TU within sim.duration = " + fmt_num(T) +
+                      " TU; the firmware's velocity format (Q15.16) holds at most 16384 (half its range): "
+                      "shorten the run or lower the reference's speed or acceleration");
+      }
+      // |x_r(t)| on [0, T]: at the ends or at the turning point t = -v0 / a.
+      double p_max = std::max(std::fabs(p0), std::fabs(p0 + v0 * T + acc * T * T / 2));
+      if (acc != 0) {
+        const double tv = -v0 / acc;
+        if (tv > 0 && tv < T) p_max = std::max(p_max, std::fabs(p0 + v0 * tv + acc * tv * tv / 2));
+      }
+      if (std::fabs(p0) > kPosLimit) {
+        r.fail_at("p0", std::string("the reference starts at ") + fmt_num(p0) + " DU on " + axis +
+                            "; the firmware's position format (Q31.32) holds at most 2^30 (half its range)");
+      }
+      if (p_max > kPosLimit) {
+        r.fail_at(acc != 0 ? "a" : "v0", std::string("the reference position on ") + axis + " reaches " + fmt_num(p_max) +
+                                              " DU within sim.duration = " + fmt_num(T) +
+                                              " TU; the firmware's position format (Q31.32) holds at most 2^30 (half "
+                                              "its range): shorten the run or lower the reference's speed or acceleration");
+      }
+    }
     r.finish();
   }
 

@@ -31,12 +31,8 @@ design::PhysicalParams physical_params(const scenario::Scenario& s, int id) {
     case scenario::EstimatorType::luenberger: p.rate_source = fc::RateSource::Luenberger; break;
     case scenario::EstimatorType::passive: p.rate_source = fc::RateSource::PassiveFilter; break;
   }
-  p.lead_source = v.lead ? fc::LeadSource::Vehicle : fc::LeadSource::Reference;
   p.lf = design::LfGains{v.gains.kp, v.gains.kv, v.gains.cp, v.gains.cv};
-  const auto D = offset_D(v);
-  const auto D_lead = v.lead ? offset_D(find(s, *v.lead)) : std::array<double, 2>{0, 0};
-  p.ref_offset = D;
-  p.lead_offset = {D[0] - D_lead[0], D[1] - D_lead[1]};
+  p.ref_offset = offset_D(v);
   if (p.rate_source == fc::RateSource::Luenberger) {
     const auto& e = s.estimator;
     if (e.L && e.L->size() == 2) {
@@ -90,9 +86,10 @@ fc::ControllerInit controller_init(const scenario::Scenario& s, int id, const fc
   if (c.rate_source == fc::RateSource::PassiveFilter) {
     const double dt = 1.0 / s.sim.control_rate_hz;
     const double tau = s.estimator.tau, k = s.estimator.k;
-    const auto r0 = s.reference.velocity(0);
-    const double zx = design::passive_steady_z(c.passive, 0.0, r0.x, s.reference.a.x, dt) + design::z_from_phi(dp.x, tau, k);
-    const double zy = design::passive_steady_z(c.passive, 0.0, r0.y, s.reference.a.y, dt) + design::z_from_phi(dp.y, tau, k);
+    // The documented start (docs/control.md): the steady state of the vehicle's own
+    // initial motion at its first sample, plus the perturbation (tau / k) dphi.
+    const double zx = design::passive_initial_z(c.passive, xd, s.reference.a.x, dt) + design::z_from_phi(dp.x, tau, k);
+    const double zy = design::passive_initial_z(c.passive, yd, s.reference.a.y, dt) + design::z_from_phi(dp.y, tau, k);
     init.filt_z = {fx::host::to_pos(zx), fx::host::to_pos(zy)};
   }
   return init;

@@ -17,7 +17,9 @@ struct CanFrame {
   std::uint8_t len{0};       ///< data length code, 0..8
   bool extended{false};      ///< 29-bit identifier
   bool remote{false};        ///< remote transmission request (never used by the protocol)
-  std::array<std::uint8_t, max_len> data{};
+  /// Payload; word-aligned, so that a codec may move it as two 32-bit words (one load or
+  /// store each on every Cortex-M, which an unaligned buffer would not allow on ARMv6-M).
+  alignas(4) std::array<std::uint8_t, max_len> data{};
 
   friend constexpr bool operator==(const CanFrame&, const CanFrame&) = default;
 };

@@ -1,10 +1,10 @@
 // Host-only drivers of the golden sequence ops: the closed-loop run along which the
 // VehicleController sets are recorded. A follower (the op's own controller instance,
 // configured by the op's reset) tracks a lead vehicle one slot ahead; the lead runs its
-// own host-side controller on the reference (LeadSource::Reference). Both vehicles are
+// own host-side controller on the reference (the formation lead). Both vehicles are
 // RK4 unicycles (host_sim/world/unicycle.hpp) in double precision, measured exactly
-// (rounded to the fixed formats); the lead's broadcast reaches the follower one period
-// late, and is lost for ticks 120..129 (lead_valid = false) to cover the substitution.
+// (rounded to the fixed formats); the lead's deviation reaches the follower one period
+// late (extrapolated by one period), and is lost for ticks 120..129 (zero deviation).
 #pragma once
 
 #include <cmath>
@@ -13,6 +13,7 @@
 #include <random>
 
 #include "control/reference.hpp"
+#include "control/slot.hpp"
 #include "control/vehicle_controller.hpp"
 #include "fixed/host_convert.hpp"
 #include "golden/golden.hpp"
@@ -27,13 +28,13 @@ struct ClosedLoop {
   static inline sim::UnicycleState follower{};
   static inline sim::UnicycleState lead{};
   static inline fc::VehicleController lead_vc{};
-  static inline fc::Reference reference{};
-  static inline fc::VehicleState lead_broadcast{};
+  static inline fc::SlotTrajectory lead_slot{}, follower_slot{};
+  static inline fc::Deviation lead_broadcast{};
 
-  static fc::ControllerInput measure(std::uint32_t tick, const sim::UnicycleState& s) {
+  static fc::ControllerInput measure(std::uint32_t tick, fc::SlotTrajectory& slot, const sim::UnicycleState& s) {
     fc::ControllerInput in{};
     in.tick = tick;
-    in.ref = reference.sample(tick);
+    in.slot = slot.sample(tick);
     in.x = fx::host::to_pos(s.x);
     in.y = fx::host::to_pos(s.y);
     in.vx = fx::host::to_q<16>(s.v * std::cos(s.psi));
@@ -49,25 +50,28 @@ struct ClosedLoop {
       follower = sim::UnicycleState{fx::host::to_double(control::kFollowerX0), fx::host::to_double(control::kFollowerY0),
                                     0.2, 0.3};
       lead = sim::UnicycleState{0.05, -0.02, 0.0, 0.5};
-      if (reference.configure(control::kReference) != fc::ReferenceError::Ok) return false;
-      const auto cfg = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured,
-                                                  fc::LeadSource::Reference);
-      if (lead_vc.configure(cfg, control::controller_init(fx::host::to_pos(lead.x), fx::host::to_pos(lead.y))) !=
-          fc::ConfigError::Ok) {
-        return false;
-      }
-      lead_broadcast = fc::VehicleState{};
+      const auto lcfg = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, false);
+      const auto fcfg = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, true);
+      if (lead_slot.configure(control::kReference, lcfg.ref_offset) != fc::ReferenceError::Ok) return false;
+      if (follower_slot.configure(control::kReference, fcfg.ref_offset) != fc::ReferenceError::Ok) return false;
+      if (lead_vc.configure(lcfg, control::controller_init()) != fc::ConfigError::Ok) return false;
+      lead_broadcast = fc::Deviation{};
     } else {
       // The follower applies the command the op computed for the previous tick.
       const fc::ControllerOutput prev = Codec<fc::ControllerOutput>::get(prev_out);
       if ((prev.flags & fc::kUnconfigured) != 0) return false;
       follower = sim::unicycle_step(follower, command(prev), kDt);
     }
-    // The lead: measure, control, broadcast (received by the follower next tick), move.
-    const fc::ControllerOutput lead_out = lead_vc.step(measure(k, lead));
-    fc::ControllerInput fin = measure(k, follower);
-    fin.lead = lead_broadcast;
-    fin.lead_valid = k > 0 && !(k >= 120 && k < 130);
+    // The lead: measure, control, broadcast (received by the follower next tick, brought
+    // to the follower's tick as the node does), move. Lost for ticks 120..129: the
+    // follower then tracks the lead's ideal slot (a zero deviation).
+    const fc::ControllerOutput lead_out = lead_vc.step(measure(k, lead_slot, lead));
+    fc::ControllerInput fin = measure(k, follower_slot, follower);
+    const bool valid = k > 0 && !(k >= 120 && k < 130);
+    fin.lead = valid ? fc::extrapolate(lead_broadcast, 1, control::controller_config(fc::Law::LeaderFollower,
+                                                                                      fc::RateSource::Measured, true)
+                                                              .period)
+                     : fc::Deviation{};
     lead_broadcast = lead_out.publish;
     lead = sim::unicycle_step(lead, command(lead_out), kDt);
     Codec<fc::ControllerInput>::put(in, fin);

@@ -20,37 +20,39 @@
 #include "control/passive_filter.hpp"
 #include "control/rate_free.hpp"
 #include "control/reference.hpp"
+#include "control/slot.hpp"
 #include "control/vehicle_controller.hpp"
 #include "fixed/fixed.hpp"
 #include "golden/golden.hpp"
 
 // ------------------------------------------------------------------ codecs of the control types
 template <>
-struct golden::Codec<fc::Hi32> : golden::Fields<&fc::Hi32::raw> {};
+struct golden::Codec<fc::AxisDev> : golden::Fields<&fc::AxisDev::p, &fc::AxisDev::v> {};
 template <>
-struct golden::Codec<fc::AxisState> : golden::Fields<&fc::AxisState::p, &fc::AxisState::v> {};
+struct golden::Codec<fc::Deviation>
+    : golden::Fields<&fc::Deviation::dx, &fc::Deviation::dy, &fc::Deviation::dvx, &fc::Deviation::dvy> {};
 template <>
 struct golden::Codec<fc::RefAxisSample>
     : golden::Fields<&fc::RefAxisSample::p, &fc::RefAxisSample::v, &fc::RefAxisSample::a> {};
 template <>
-struct golden::Codec<fc::RefSample> : golden::Fields<&fc::RefSample::axis> {};
+struct golden::Codec<fc::SlotAxis> : golden::Fields<&fc::SlotAxis::p, &fc::SlotAxis::v, &fc::SlotAxis::a> {};
+template <>
+struct golden::Codec<fc::SlotSample> : golden::Fields<&fc::SlotSample::axis> {};
 template <>
 struct golden::Codec<fc::LfGains> : golden::Fields<&fc::LfGains::kp, &fc::LfGains::kv, &fc::LfGains::cp, &fc::LfGains::cv> {};
 template <>
 struct golden::Codec<fc::InvSqrt> : golden::Fields<&fc::InvSqrt::y, &fc::InvSqrt::k> {};
 template <>
+struct golden::Codec<fc::RsqrtNorm> : golden::Fields<&fc::RsqrtNorm::y, &fc::RsqrtNorm::half> {};
+template <>
 struct golden::Codec<fc::TransformResult>
     : golden::Fields<&fc::TransformResult::v_dot, &fc::TransformResult::omega, &fc::TransformResult::c,
                      &fc::TransformResult::s, &fc::TransformResult::v, &fc::TransformResult::flags> {};
 template <>
-struct golden::Codec<fc::VehicleState>
-    : golden::Fields<&fc::VehicleState::x, &fc::VehicleState::y, &fc::VehicleState::vx, &fc::VehicleState::vy,
-                     &fc::VehicleState::tick> {};
-template <>
 struct golden::Codec<fc::ControllerInput>
-    : golden::Fields<&fc::ControllerInput::tick, &fc::ControllerInput::ref, &fc::ControllerInput::x,
+    : golden::Fields<&fc::ControllerInput::tick, &fc::ControllerInput::slot, &fc::ControllerInput::x,
                      &fc::ControllerInput::y, &fc::ControllerInput::vx, &fc::ControllerInput::vy,
-                     &fc::ControllerInput::lead, &fc::ControllerInput::lead_valid> {};
+                     &fc::ControllerInput::lead> {};
 template <>
 struct golden::Codec<fc::ControllerOutput>
     : golden::Fields<&fc::ControllerOutput::tick, &fc::ControllerOutput::v_dot, &fc::ControllerOutput::omega,
@@ -86,21 +88,16 @@ inline constexpr fc::ReferenceConfig kReference{
     {fc::RefAxisConfig{fx::Pos{}, 2951479051793528320, 3777893186295716352, 69, 75},
      fc::RefAxisConfig{fx::Pos{}, 0, 0, 32, 32}}};
 
-/// A follower (slot (-0.1, 0.1) behind its lead: D = d = (0.1, -0.1)) or, with
-/// LeadSource::Reference, the formation lead (D = d = 0).
-[[nodiscard]] constexpr fc::ControllerConfig controller_config(fc::Law law, fc::RateSource rs,
-                                                               fc::LeadSource ls) noexcept {
+/// A follower (slot (-0.1, 0.1) behind its lead: D = (0.1, -0.1)) or the formation
+/// lead (D = 0).
+[[nodiscard]] constexpr fc::ControllerConfig controller_config(fc::Law law, fc::RateSource rs, bool follower) noexcept {
   fc::ControllerConfig c{};
   c.rate_hz = 100;
   c.period = fx::Coef::from_raw(10737418);
-  c.lead_max_age = 10;
   c.law = law;
   c.rate_source = rs;
-  c.lead_source = ls;
   c.lf = kLf;
-  const bool follower = ls == fc::LeadSource::Vehicle;
   c.ref_offset = {fx::Dist::from_raw(follower ? 6554 : 0), fx::Dist::from_raw(follower ? -6554 : 0)};
-  c.lead_offset = c.ref_offset;
   c.luenberger = kLuenberger;
   c.passive = kPassive;
   c.rate_free = kRateFree;
@@ -108,13 +105,11 @@ inline constexpr fc::ReferenceConfig kReference{
   return c;
 }
 
-/// Initial estimator states: deliberately off (rate estimate 0.3 too high, filter and
-/// beta at zero) so the estimators visibly converge during the run.
-[[nodiscard]] constexpr fc::ControllerInit controller_init(fx::Pos x0, fx::Pos y0) noexcept {
+/// Initial estimator states (relative to the first position): deliberately off (rate
+/// estimate 0.3 too high, filter and beta at zero) so the estimators visibly converge.
+[[nodiscard]] constexpr fc::ControllerInit controller_init() noexcept {
   fc::ControllerInit i{};
-  i.obs_p = {x0, y0};
   i.obs_v = {fx::Vel::from_raw(19661 + 32768), fx::Vel::from_raw(0)};
-  i.filt_z = {x0, y0};
   i.beta = {fx::Q<16>::from_raw(0), fx::Q<16>::from_raw(0)};
   return i;
 }
@@ -126,17 +121,17 @@ inline constexpr fx::Pos kFollowerY0 = fx::Pos::from_raw((std::int64_t{1} << 32)
 // ------------------------------------------------------------------ fixtures of the stateful ops
 
 struct ObserverOut {
-  fx::Pos p;
+  fx::Dist d;
   fx::Vel v;
-  fc::Hi32 v_hi;
+  std::int64_t v_q32;
 };
 struct PassiveOut {
   fx::Vel v;
-  fx::Pos z;
+  std::int64_t z_q32;
 };
 struct RateFreeOut {
   fx::Accel u;
-  fc::Hi32 beta;
+  std::int64_t beta_q32;
 };
 
 struct Fixtures {
@@ -145,31 +140,40 @@ struct Fixtures {
   static inline fc::RateFreeLaw rate_free{};
   static inline fc::FlatnessTransform transform{kTransform};
   static inline fc::VehicleController vc{};
+  static inline fc::SlotTrajectory slot{};
 
-  static void reset_observer() noexcept { observer.reset(kFollowerX0, fx::Vel::from_raw(32768)); }
-  static ObserverOut step_observer(fx::Pos y, fx::Accel u) noexcept {
-    const ObserverOut before{observer.position(), observer.rate(), observer.rate_hi()};
-    observer.update(kLuenberger, y, u);
-    return ObserverOut{observer.position(), before.v, observer.rate_hi()};
+  static void reset_observer() noexcept { observer.reset(fx::Dist::from_raw(-13107), fx::Vel::from_raw(19661)); }
+  static ObserverOut step_observer(fx::Dist d, fx::Accel u_dev) noexcept {
+    const ObserverOut before{observer.deviation(), observer.rate(), observer.rate_q32()};
+    observer.update(kLuenberger, d, u_dev);
+    return ObserverOut{observer.deviation(), before.v, observer.rate_q32()};
   }
-  static void reset_passive() noexcept { passive.reset(kFollowerX0); }
-  static PassiveOut step_passive(fx::Pos x, fx::Accel a_r) noexcept {
-    const fx::Vel v = passive.step(kPassive, x, a_r);
-    return PassiveOut{v, passive.state()};
+  static void reset_passive() noexcept { passive.reset(fx::Dist::from_raw(-13107)); }
+  /// The slot's step of one period is small: the Pos input's raw value scaled down.
+  static PassiveOut step_passive(fx::Dist d, fx::Pos slot_step, fx::Accel a_r) noexcept {
+    const fx::Vel v = passive.step(kPassive, d, slot_step.raw >> 12, a_r);
+    return PassiveOut{v, passive.state_q32()};
   }
   static void reset_rate_free() noexcept { rate_free.reset(fx::Q<16>::from_raw(0)); }
-  static RateFreeOut step_rate_free(fx::Dist D, fc::RefAxisSample ref, fx::Pos x) noexcept {
-    const fx::Accel u = rate_free.step(kRateFree, D, ref, x);
-    return RateFreeOut{u, rate_free.beta()};
+  static RateFreeOut step_rate_free(fx::Dist dx, fx::Accel a_r) noexcept {
+    const fx::Accel u = rate_free.step(kRateFree, dx, a_r);
+    return RateFreeOut{u, rate_free.beta_q32()};
   }
   static void reset_transform() noexcept { transform.reset(); }
   static fc::TransformResult step_transform(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept {
     return transform.step(u, w, vx, vy);
   }
+  /// The paper's reference for the follower's slot; mostly consecutive ticks, with
+  /// jumps (a tick whose low byte is 0x5A jumps by the high bits).
+  static void reset_slot() noexcept { static_cast<void>(slot.configure(kReference, controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, true).ref_offset)); }
+  static inline std::uint32_t slot_tick{0};
+  static fc::SlotSample step_slot(std::uint32_t r) noexcept {
+    slot_tick = (r & 0xFFU) == 0x5AU ? slot_tick + (r >> 8) : slot_tick + 1U;
+    return slot.sample(slot_tick);
+  }
   template <fc::Law L, fc::RateSource R>
   static void reset_vc() noexcept {
-    static_cast<void>(vc.configure(controller_config(L, R, fc::LeadSource::Vehicle),
-                                   controller_init(kFollowerX0, kFollowerY0)));
+    static_cast<void>(vc.configure(controller_config(L, R, true), controller_init()));
   }
   static fc::ControllerOutput step_vc(fc::ControllerInput in) noexcept { return vc.step(in); }
 };
@@ -178,28 +182,28 @@ struct Fixtures {
 
 template <>
 struct golden::Codec<golden::control::ObserverOut>
-    : golden::Fields<&golden::control::ObserverOut::p, &golden::control::ObserverOut::v,
-                     &golden::control::ObserverOut::v_hi> {};
+    : golden::Fields<&golden::control::ObserverOut::d, &golden::control::ObserverOut::v,
+                     &golden::control::ObserverOut::v_q32> {};
 template <>
 struct golden::Codec<golden::control::PassiveOut>
-    : golden::Fields<&golden::control::PassiveOut::v, &golden::control::PassiveOut::z> {};
+    : golden::Fields<&golden::control::PassiveOut::v, &golden::control::PassiveOut::z_q32> {};
 template <>
 struct golden::Codec<golden::control::RateFreeOut>
-    : golden::Fields<&golden::control::RateFreeOut::u, &golden::control::RateFreeOut::beta> {};
+    : golden::Fields<&golden::control::RateFreeOut::u, &golden::control::RateFreeOut::beta_q32> {};
 
 namespace golden {
 
 // clang-format off
 inline constexpr PureOp kControlPure[] = {
-    pure<+[](fc::RefAxisSample ref, fx::Dist D, fx::Dist d, fc::AxisState self, fc::AxisState lead, fc::LfGains g) noexcept {
-           return fc::LeaderFollowerLaw{g}.step(ref, D, d, self, lead); },
-         Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag,
-         Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kAny, Dom::kSmall, Dom::kMag,
-         Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag>("LeaderFollowerLaw::step"),
-    pure<+[](fc::RefAxisSample ref, fx::Dist D, fx::Dist d, fc::AxisState self, fc::AxisState lead) noexcept {
-           return fc::LeaderFollowerLaw{control::kLf}.step(ref, D, d, self, lead); },
-         Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag,
-         Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kAny, Dom::kSmall, Dom::kMag>("LeaderFollowerLaw::step case 4 gains"),
+    pure<+[](fx::Accel a_r, fc::AxisDev self, fc::AxisDev lead, fc::LfGains g) noexcept {
+           // gains within the law's contract (|g| <= 2^12, LfCoef::valid): scaled down by 4
+           for (fx::Gain* k : {&g.kp, &g.kv, &g.cp, &g.cv}) k->raw /= 4;
+           return fc::LeaderFollowerLaw{g}.step(a_r, self, lead); },
+         Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag,
+         Dom::kMag>("LeaderFollowerLaw::step"),
+    pure<+[](fx::Accel a_r, fc::AxisDev self, fc::AxisDev lead) noexcept {
+           return fc::LeaderFollowerLaw{control::kLf}.step(a_r, self, lead); },
+         Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag>("LeaderFollowerLaw::step case 4 gains"),
     // reference_axis: fraction bits mapped into [32, 120], mantissas into |m| < 2^62 (its contract).
     pure<+[](fx::Pos x0, std::int64_t v, std::int64_t a, std::uint32_t fracs, std::uint32_t n) noexcept {
            fc::RefAxisConfig c{x0, (v >> 2), (a >> 2), static_cast<std::int8_t>(32U + (fracs & 0xFFU) % 89U),
@@ -209,20 +213,22 @@ inline constexpr PureOp kControlPure[] = {
     pure<+[](std::uint32_t n) noexcept { return fc::reference_axis(control::kReference.axis[0], 100, n); },
          Dom::kPos>("reference_axis paper x"),
     pure<+[](std::uint64_t X) noexcept { return fc::inv_sqrt_q32(X == 0 ? 1 : X); }, Dom::kAny, Dom::kPos>("inv_sqrt_q32"),
-    pure<+[](fc::AxisState s, fx::Accel a, std::uint32_t age, fx::Coef period) noexcept {
-           return fc::VehicleController::extrapolate(s, a, age & 0xFFU, period); },
-         Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kMag, Dom::kPos, Dom::kPos>("VehicleController::extrapolate"),
+    pure<+[](std::uint64_t X) noexcept { return fc::rsqrt_norm(X); }, Dom::kAny, Dom::kPos>("rsqrt_norm"),
+    pure<+[](fc::Deviation d, std::uint32_t ticks, fx::Coef period) noexcept {
+           return fc::extrapolate(d, ticks & 0xFFU, fx::Coef::from_raw(period.raw & 0x3FFFFFF)); },
+         Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag, Dom::kPos, Dom::kPos>("extrapolate"),
 };
 
 inline constexpr SeqOp kControlSeq[] = {
     seq<&control::Fixtures::step_observer, &control::Fixtures::reset_observer,
-        Dom::kAny, Dom::kSmall, Dom::kMag>("LuenbergerObserver::update"),
+        Dom::kMag, Dom::kMag>("LuenbergerObserver::update"),
     seq<&control::Fixtures::step_passive, &control::Fixtures::reset_passive,
-        Dom::kAny, Dom::kSmall, Dom::kMag>("PassiveFilter::step"),
+        Dom::kMag, Dom::kAny, Dom::kSmall, Dom::kMag>("PassiveFilter::step"),
     seq<&control::Fixtures::step_rate_free, &control::Fixtures::reset_rate_free,
-        Dom::kSmall, Dom::kAny, Dom::kSmall, Dom::kMag, Dom::kMag, Dom::kAny, Dom::kSmall>("RateFreeLaw::step"),
+        Dom::kMag, Dom::kMag>("RateFreeLaw::step"),
     seq<&control::Fixtures::step_transform, &control::Fixtures::reset_transform,
         Dom::kMag, Dom::kMag, Dom::kMag, Dom::kMag>("FlatnessTransform::step"),
+    seq<&control::Fixtures::step_slot, &control::Fixtures::reset_slot, Dom::kAny>("SlotTrajectory::sample"),
     seq_all<&control::Fixtures::step_vc, &control::Fixtures::reset_vc<fc::Law::LeaderFollower, fc::RateSource::Measured>,
             Dom::kMag>("VehicleController lf/measured closed loop"),
     seq_all<&control::Fixtures::step_vc, &control::Fixtures::reset_vc<fc::Law::LeaderFollower, fc::RateSource::Luenberger>,

@@ -72,10 +72,8 @@ class HeldActuator final : public hal::Actuator {
   c.id = id;
   const bool follower = id != 1;
   c.lead = follower ? std::uint8_t{1} : fnode::no_vehicle;
-  c.controller = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured,
-                                            follower ? fc::LeadSource::Vehicle : fc::LeadSource::Reference);
-  c.init = follower ? control::controller_init(control::kFollowerX0, control::kFollowerY0)
-                    : control::controller_init(fx::Pos::from_raw(0), fx::Pos::from_raw(0));
+  c.controller = control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, follower);
+  c.init = control::controller_init();
   c.reference = control::kReference;
   return c;
 }

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "control/reference.hpp"
+#include "control/slot.hpp"
 #include "control/vehicle_controller.hpp"
 #include "fixed/fixed.hpp"
 #include "fixed/fixed_math.hpp"
@@ -178,16 +178,25 @@ int main() {
   binary_q16("fx::atan2<16>", call_atan2);
   binary_q16("fx::unit_vector<16>", call_unit);
   {
-    fc::Reference ref;
-    TARGET_CHECK(ref.configure(golden::control::kReference) == fc::ReferenceError::Ok);
-    Stats st;
-    for (std::uint32_t n = 0; n < 200; ++n) {
+    fc::SlotTrajectory slot;
+    TARGET_CHECK(slot.configure(golden::control::kReference, {fx::Dist::from_raw(6554), fx::Dist::from_raw(-6554)}) ==
+                 fc::ReferenceError::Ok);
+    Stats jump, next;
+    for (std::uint32_t n = 0; n < 200; ++n) {  // every sample a jump: the closed form
       const std::uint32_t t = target::instr_begin();
-      const fc::RefSample r = ref.sample(n * 997U);
-      st.add(target::instr_end(t));
+      const fc::SlotSample r = slot.sample(n * 997U);
+      jump.add(target::instr_end(t));
       g_sink = r.axis[0].v.raw;
     }
-    print("fc::Reference::sample (2 axes)", st);
+    print("fc::SlotTrajectory::sample jump (2 axes)", jump);
+    static_cast<void>(slot.sample(199999U));
+    for (std::uint32_t n = 0; n < 200; ++n) {  // consecutive ticks: the recurrence
+      const std::uint32_t t = target::instr_begin();
+      const fc::SlotSample r = slot.sample(200000U + n);
+      next.add(target::instr_end(t));
+      g_sink = r.axis[0].v.raw;
+    }
+    print("fc::SlotTrajectory::sample next tick (2 axes)", next);
   }
   vehicle_controller("VehicleController lf/measured closed loop", "VehicleController::step lf/measured",
                      &golden::control::Fixtures::reset_vc<fc::Law::LeaderFollower, fc::RateSource::Measured>);

@@ -26,6 +26,7 @@
 
 #include "control/flatness.hpp"
 #include "control/reference.hpp"
+#include "control/slot.hpp"
 #include "control/vehicle_controller.hpp"
 #include "fixed/fixed.hpp"
 #include "golden/generated.hpp"
@@ -45,6 +46,7 @@ class BenchPort final : public hal::CanPort {
  public:
   hal::CanFrame rx{};
   bool has_rx{false};
+  bool had_rx{false};  ///< the last receive() delivered a frame
   hal::CanFrame tx{};
   std::uint32_t sent{0};
 
@@ -54,6 +56,7 @@ class BenchPort final : public hal::CanPort {
     return hal::CanStatus::ok;
   }
   hal::CanStatus receive(hal::CanFrame& out) noexcept override {
+    had_rx = has_rx;
     if (!has_rx) return hal::CanStatus::empty;
     out = rx;
     has_rx = false;
@@ -92,9 +95,10 @@ void write_ratio(std::uint32_t a, std::uint32_t b) {
 constexpr std::uint8_t kSelf = 2;
 constexpr std::uint8_t kLead = 1;
 constexpr proto::DevScale kScale = proto::DevScale::nondimensional();
+constexpr std::uint16_t kLeadMaxAge = 10;  ///< older lead frames count as lost (both steps)
 
 struct Fixed {
-  fc::Reference ref;
+  fc::SlotTrajectory slot;
   fc::VehicleController vc;
   fc::ControllerConfig cfg;
 };
@@ -112,54 +116,47 @@ struct Parts {
 };
 Parts g_parts;
 
+fc::Deviation g_lead;      // the lead's deviation of this step
+hal::CanFrame g_rx_frame;  // the receive buffer (static, as a node keeps it: no zeroing per step)
+
+// Written as the node writes its period: every struct built with all its fields (no
+// zero-initialisation first, which GCC turns into a memset call at -Os).
 template <bool kParts>
 [[gnu::noinline]] fc::ControllerOutput fixed_step(Fixed& b, hal::CanPort& port, std::uint32_t tick,
                                                   const Meas& m) noexcept {
   std::uint32_t t = 0;
   if constexpr (kParts) t = target::instr_begin();
-  fc::ControllerInput in;
-  in.tick = tick;
-  in.ref = b.ref.sample(tick);
+  const fc::SlotSample slot = b.slot.sample(tick);
   if constexpr (kParts) {
     g_parts.ref.add(target::instr_end(t));
     t = target::instr_begin();
   }
-  in.x = m.x;
-  in.y = m.y;
-  in.vx = m.vx;
-  in.vy = m.vy;
-  in.lead_valid = false;
-  hal::CanFrame f;
-  proto::StateDev sd;
-  if (port.receive(f) == hal::CanStatus::ok && proto::decode(f, sd, kScale) == proto::DecodeStatus::ok &&
-      sd.vehicle == kLead) {
-    std::uint32_t age = (tick - sd.seq) & (proto::seq_modulus - 1u);
-    if (age == proto::seq_modulus - 1u) age = 0;
-    const fc::ControllerConfig& c = b.cfg;
-    in.lead.x = in.ref.axis[0].p.plus(-(c.ref_offset[0] - c.lead_offset[0])).plus(sd.dx);
-    in.lead.y = in.ref.axis[1].p.plus(-(c.ref_offset[1] - c.lead_offset[1])).plus(sd.dy);
-    in.lead.vx = in.ref.axis[0].v + sd.dvx;
-    in.lead.vy = in.ref.axis[1].v + sd.dvy;
-    in.lead.tick = tick - age;  // the controller extrapolates an older sample (age > 0)
-    in.lead_valid = true;
+  fc::Deviation& lead = g_lead;  // static, like the node's member (no zeroing per call)
+  lead.dx = lead.dy = fx::Dist::from_raw(0);  // field by field: a Deviation{} is a memset at -Os
+  lead.dvx = lead.dvy = fx::Vel::from_raw(0);
+  if (port.receive(g_rx_frame) == hal::CanStatus::ok) {
+    const proto::StateDevResult d = proto::decode_state_dev(g_rx_frame, kScale);
+    if (d.status == proto::DecodeStatus::ok && d.msg.vehicle == kLead) {
+      std::uint32_t age = (tick - d.msg.seq) & (proto::seq_modulus - 1u);
+      if (age == proto::seq_modulus - 1u) age = 0;
+      if (age <= kLeadMaxAge) {
+        lead = fc::Deviation{d.msg.dx, d.msg.dy, d.msg.dvx, d.msg.dvy};
+        if (age != 0) lead = fc::extrapolate(lead, age, b.cfg.period);
+      }
+    }
   }
   if constexpr (kParts) {
     g_parts.rx.add(target::instr_end(t));
     t = target::instr_begin();
   }
-  const fc::ControllerOutput out = b.vc.step(in);
+  const fc::ControllerOutput out = b.vc.step(fc::ControllerInput{tick, slot, m.x, m.y, m.vx, m.vy, lead});
   if constexpr (kParts) {
     g_parts.ctrl.add(target::instr_end(t));
     t = target::instr_begin();
   }
-  proto::StateDev o;
-  o.vehicle = kSelf;
-  o.seq = static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u));
-  o.dx = fx::delta<16>(out.publish.x, in.ref.axis[0].p.plus(-b.cfg.ref_offset[0]));
-  o.dy = fx::delta<16>(out.publish.y, in.ref.axis[1].p.plus(-b.cfg.ref_offset[1]));
-  o.dvx = out.publish.vx - in.ref.axis[0].v;
-  o.dvy = out.publish.vy - in.ref.axis[1].v;
-  const proto::EncodeResult r = proto::encode(o, kScale);
+  const proto::EncodeResult r =
+      proto::encode_state_dev(kSelf, static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u)), out.publish.dx,
+                              out.publish.dy, out.publish.dvx, out.publish.dvy, true, kScale);
   if (r.ok()) static_cast<void>(port.send(r.frame));
   if constexpr (kParts) g_parts.tx.add(target::instr_end(t));
   return out;
@@ -209,44 +206,49 @@ const golden::Set* find(const char* name) {
   return nullptr;
 }
 
-/// The lead's frame for period k: its recorded state as a deviation from its slot at
-/// this tick (what its node would have sent), seq = tick mod 16.
-hal::CanFrame lead_frame(const fc::ControllerInput& in, const fc::ControllerConfig& c) {
+/// The lead's frame for period k: its recorded deviation at this tick (what its node
+/// would have sent), seq = tick mod 16. The recording marks a lost lead by a zero
+/// deviation (the ideal slot): then no frame.
+bool lead_frame(const fc::ControllerInput& in, hal::CanFrame& out) {
+  if (in.lead == fc::Deviation{}) return false;
   proto::StateDev m;
   m.vehicle = kLead;
   m.seq = static_cast<std::uint8_t>(in.tick & (proto::seq_modulus - 1u));
-  m.dx = fx::delta<16>(in.lead.x, in.ref.axis[0].p.plus(-(c.ref_offset[0] - c.lead_offset[0])));
-  m.dy = fx::delta<16>(in.lead.y, in.ref.axis[1].p.plus(-(c.ref_offset[1] - c.lead_offset[1])));
-  m.dvx = in.lead.vx - in.ref.axis[0].v;
-  m.dvy = in.lead.vy - in.ref.axis[1].v;
+  m.dx = in.lead.dx;
+  m.dy = in.lead.dy;
+  m.dvx = in.lead.dvx;
+  m.dvy = in.lead.dvy;
   const proto::EncodeResult r = proto::encode(m, kScale);
   TARGET_CHECK(r.ok());
-  return r.frame;
+  out = r.frame;
+  return true;
 }
 
 void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSource rs) {
   const golden::Set* s = find(set_name);
   if (s == nullptr) return;
-  const fc::ControllerConfig cfg = golden::control::controller_config(law, rs, fc::LeadSource::Vehicle);
-  const fc::ControllerInit init =
-      golden::control::controller_init(golden::control::kFollowerX0, golden::control::kFollowerY0);
-  TARGET_CHECK(g_fix.ref.configure(golden::control::kReference) == fc::ReferenceError::Ok);
-  g_fcfg = fbench::make_config(cfg, golden::control::kReference, kScale, kSelf, kLead);
+  const fc::ControllerConfig cfg = golden::control::controller_config(law, rs, true);
+  const fc::ControllerInit init = golden::control::controller_init();
+  const std::array<fx::Dist, 2> lead_D = golden::control::controller_config(law, rs, false).ref_offset;
+  g_fcfg = fbench::make_config(cfg, golden::control::kReference, kScale, kSelf, kLead, lead_D, kLeadMaxAge);
   BenchPort port_fix, port_flt;
   Stats fixed, flt;
   g_misses = 0;
   g_worst = 0.0f;
   for (int pass = 0; pass < 2; ++pass) {  // pass 1: the same steps again, per part
     g_fix.cfg = cfg;
+    TARGET_CHECK(g_fix.slot.configure(golden::control::kReference, cfg.ref_offset) == fc::ReferenceError::Ok);
     TARGET_CHECK(g_fix.vc.configure(cfg, init) == fc::ConfigError::Ok);
-    fbench::reset(g_fcfg, g_fstate, init);
+    bool first = true;
     for (std::uint32_t k = 0; k < s->count; ++k) {
       const golden::Word* v = s->data + k * (std::size_t{s->n_in} + s->n_out);
       const fc::ControllerInput in = golden::Codec<fc::ControllerInput>::get(v);
-      if (in.lead_valid) {
-        port_fix.rx = port_flt.rx = lead_frame(in, cfg);
-        port_fix.has_rx = port_flt.has_rx = true;
+      if (first) {
+        fbench::reset(g_fcfg, g_fstate, init, fbench::pos(in.x), fbench::pos(in.y));
+        first = false;
       }
+      port_fix.has_rx = port_flt.has_rx = lead_frame(in, port_fix.rx);
+      port_flt.rx = port_fix.rx;
       const Meas m{in.x, in.y, in.vx, in.vy};
       const float fx_ = fbench::pos(in.x), fy_ = fbench::pos(in.y);
       const float fvx = fbench::q16(in.vx.raw), fvy = fbench::q16(in.vy.raw);
@@ -263,10 +265,10 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
       t = target::instr_begin();
       const fbench::FloatOut fo = float_step(port_flt, in.tick, fx_, fy_, fvx, fvy);
       flt.add(target::instr_end(t));
-      // The bench samples the reference itself; it must be the one the run recorded.
-      const fc::RefSample again = g_fix.ref.sample(in.tick);
-      TARGET_CHECK(again.axis[0].p == in.ref.axis[0].p && again.axis[0].v == in.ref.axis[0].v &&
-                   again.axis[1].p == in.ref.axis[1].p && again.axis[0].a == in.ref.axis[0].a);
+      // The bench samples the slot itself; it must be the one the run recorded.
+      const fc::SlotSample again = g_fix.slot.closed_form(in.tick);
+      TARGET_CHECK(again.axis[0].p == in.slot.axis[0].p && again.axis[0].v == in.slot.axis[0].v &&
+                   again.axis[1].p == in.slot.axis[1].p && again.axis[0].a == in.slot.axis[0].a);
 
       // Same step, same answer (loose: float rounding, and the fixed law's own
       // quantisation; the limits make both saturate at the same bounds).
@@ -275,10 +277,10 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
       near("omega", k, fo.omega, fbench::q16(out.omega.raw), kTol);
       near("u", k, fo.u, fbench::q16(out.u.raw), kTol);
       near("w", k, fo.w, fbench::q16(out.w.raw), kTol);
-      near("publish vx", k, fo.pub_vx, fbench::q16(out.publish.vx.raw), kTol);
-      near("publish vy", k, fo.pub_vy, fbench::q16(out.publish.vy.raw), kTol);
-      constexpr unsigned kModes = unsigned{fc::kLeadSubstituted} | unsigned{fc::kLowSpeed};
-      TARGET_CHECK((fo.flags & kModes) == (out.flags & kModes));
+      near("publish vx", k, fo.pub_vx, fbench::q16(out.publish.dvx.raw + again.axis[0].v.raw), kTol);
+      near("publish vy", k, fo.pub_vy, fbench::q16(out.publish.dvy.raw + again.axis[1].v.raw), kTol);
+      TARGET_CHECK((fo.flags & fc::kLowSpeed) == (out.flags & fc::kLowSpeed));
+      TARGET_CHECK(((fo.flags & fbench::kLeadSubstituted) != 0) == !port_fix.had_rx);
       // Both sent one frame this step, with the same identifier and codes within 2 LSB.
       TARGET_CHECK(port_fix.sent == k + 1 && port_flt.sent == k + 1);
       TARGET_CHECK(port_fix.tx.id == port_flt.tx.id && port_fix.tx.len == port_flt.tx.len);
@@ -317,7 +319,7 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
   target::write("/1000\n");
   target::write("part ");
   target::write(what);
-  target::write(" (instr means, each with 3 of region overhead): reference ");
+  target::write(" (instr means, each with 3 of region overhead): slot ");
   target::write_u(g_parts.ref.mean());
   target::write(", receive+decode+lead ");
   target::write_u(g_parts.rx.mean());
@@ -371,8 +373,8 @@ int main() {
   transform_alone();
   target::write("ram sizeof(fc::VehicleController) = ");
   target::write_u(sizeof(fc::VehicleController));
-  target::write(" bytes (budget 256), sizeof(fc::Reference) = ");
-  target::write_u(sizeof(fc::Reference));
+  target::write(" bytes (budget 192), sizeof(fc::SlotTrajectory) = ");
+  target::write_u(sizeof(fc::SlotTrajectory));
   target::write(" bytes; float step state ");
   target::write_u(sizeof(fbench::FloatState));
   target::write(" + config ");

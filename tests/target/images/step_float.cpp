@@ -60,11 +60,12 @@ float q16(std::int32_t raw) noexcept { return static_cast<float>(raw) * (1.0f / 
 float pos(fx::Pos p) noexcept { return i64f(p.raw, fx::Pos::frac_bits); }
 
 FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig& r, proto::DevScale sc,
-                        std::uint8_t id, std::uint8_t lead_id) noexcept {
+                        std::uint8_t id, std::uint8_t lead_id, const std::array<fx::Dist, 2>& D_lead,
+                        std::uint16_t lead_max_age) noexcept {
   FloatConfig f;
   f.law = c.law;
   f.rate_source = c.rate_source;
-  f.lead_max_age = c.lead_max_age;
+  f.lead_max_age = lead_max_age;
   f.dt = i64f(c.period.raw, 30);
   f.kp = q16(c.lf.kp.raw);
   f.kv = q16(c.lf.kv.raw);
@@ -72,8 +73,8 @@ FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig
   f.cv = q16(c.lf.cv.raw);
   for (std::size_t a = 0; a < 2; ++a) {
     f.D[a] = q16(c.ref_offset[a].raw);
-    f.d[a] = q16(c.lead_offset[a].raw);
-    f.D_lead[a] = f.D[a] - f.d[a];
+    f.D_lead[a] = q16(D_lead[a].raw);
+    f.d[a] = f.D[a] - f.D_lead[a];
     const fc::RefAxisConfig& ra = r.axis[a];
     const auto R = static_cast<float>(r.rate_hz);
     f.ref_x0[a] = pos(ra.x0);
@@ -105,11 +106,12 @@ FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig
   return f;
 }
 
-void reset(const FloatConfig& c, FloatState& s, const fc::ControllerInit& init) noexcept {
+void reset(const FloatConfig& c, FloatState& s, const fc::ControllerInit& init, float x0, float y0) noexcept {
+  const float p0[2] = {x0, y0};
   for (std::size_t a = 0; a < 2; ++a) {
-    s.obs_p[a] = pos(init.obs_p[a]);
+    s.obs_p[a] = p0[a] + pos(init.obs_p[a]);
     s.obs_v[a] = q16(init.obs_v[a].raw);
-    s.z[a] = pos(init.filt_z[a]);
+    s.z[a] = p0[a] + pos(init.filt_z[a]);
     s.beta[a] = q16(init.beta[a].raw);
   }
   s.c = c.c0;
@@ -154,7 +156,7 @@ FloatOut step(const FloatConfig& c, FloatState& s, hal::CanPort& port, std::uint
       lead_ok = true;
     }
   }
-  if (!lead_ok) out.flags |= fc::kLeadSubstituted;
+  if (!lead_ok) out.flags |= kLeadSubstituted;
 
   // rate source and law per axis
   const float p[2] = {x, y};

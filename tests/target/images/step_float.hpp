@@ -15,6 +15,7 @@
 // would lose spacing resolution, which is one reason the core is fixed point).
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "control/vehicle_controller.hpp"
@@ -63,9 +64,16 @@ struct FloatOut {
 };
 
 /// From the fixed configuration (same numbers, converted to float).
+/// D_lead: the lead's slot offset (the fixed controller no longer needs it: it works
+/// with the lead's deviation); lead frames older than lead_max_age periods count as lost.
 [[nodiscard]] FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig& r,
-                                      proto::DevScale sc, std::uint8_t id, std::uint8_t lead_id) noexcept;
-void reset(const FloatConfig& c, FloatState& s, const fc::ControllerInit& init) noexcept;
+                                      proto::DevScale sc, std::uint8_t id, std::uint8_t lead_id,
+                                      const std::array<fx::Dist, 2>& D_lead, std::uint16_t lead_max_age) noexcept;
+/// init is relative to the first position (x0, y0), as fc::ControllerInit is.
+void reset(const FloatConfig& c, FloatState& s, const fc::ControllerInit& init, float x0, float y0) noexcept;
+
+/// FloatOut::flags bit: no usable lead frame this step (the lead's ideal slot was tracked).
+inline constexpr std::uint8_t kLeadSubstituted = 1u << 3;
 
 /// One full step: port.receive (lead frame, if any) ... port.send (own frame).
 /// x, y, vx, vy: own measurement.

@@ -123,6 +123,14 @@ const std::vector<Case> kCases = {
      "x.toml:25:1: faults[0].probability: unknown key (not used by fault type \"kill\")"},
     {0, "[[faults]]\ntype = \"explode\"", "x.toml:22:8: faults[0].type: unknown value \"explode\" (expected one of \"kill\", \"drop\", \"mute\", \"delay\")"},
     {0, "[bus]\nformation = \"vcan 0\"", "x.toml:22:13: bus.formation: not a network interface name: \"vcan 0\""},
+    // the firmware's formats over the run (the slot trajectory, fc::SlotTrajectory)
+    {3, "duration = 2.0\n[reference]\na = [1e12, 0.0]", "x.toml:5:5: reference.a: the reference acceleration on x (1e+12 DU/TU^2) exceeds the firmware's limit of 16384 (Q15.16, half its range)"},
+    {3, "duration = 2.0\n[reference]\na = [10000.0, 0.0]", "x.toml:5:5: reference.a: the reference speed on x reaches 20000.5 DU/TU within sim.duration = 2 TU; the firmware's "
+     "velocity format (Q15.16) holds at most 16384 (half its range): shorten the run or lower the reference's speed or acceleration"},
+    {3, "duration = 2.0\n[reference]\np0 = [0.0, -2e9]", "x.toml:5:6: reference.p0: the reference starts at -2e+09 DU on y; the firmware's position format (Q31.32) holds at "
+     "most 2^30 (half its range)"},
+    {3, "duration = 1000.0\n[reference]\nv0 = [0.5, 0.0]\na = [2000.0, 0.0]", "x.toml:6:5: reference.a: the reference speed on x reaches 2e+06 DU/TU within sim.duration = 1000 TU; the firmware's "
+     "velocity format (Q15.16) holds at most 16384 (half its range): shorten the run or lower the reference's speed or acceleration"},
 };
 
 }  // namespace
