@@ -5,6 +5,16 @@ namespace fc {
 
 namespace {
 
+/// A Fix96 value with 48 fraction bits, rounded (half up), modulo 2^64.
+std::int64_t q48(Fix96 a) noexcept {
+  const std::uint64_t hi = (std::uint64_t{a.w2} << 32) | a.w1;   // 32 fraction bits
+  const std::uint64_t r = (hi << 16) | (a.w0 >> 16);              // 48 fraction bits
+  return static_cast<std::int64_t>(r + ((a.w0 >> 15) & 1u));
+}
+
+/// W (48 fraction bits) rounded to Q15.16, saturated.
+FX_INLINE inline std::int32_t w_q16(std::int64_t w) noexcept { return fx::sat32((w >> 32) + ((w >> 31) & 1)); }
+
 /// The constants of one axis: S(0) = x0 - D, V, H (64 fraction bits).
 struct AxisConst {
   Fix96 p0, v, h;
@@ -27,7 +37,7 @@ ReferenceError SlotTrajectory::configure(const ReferenceConfig& ref, const std::
     const AxisConst k = axis_const(ref.axis[i], D[i]);
     Axis& a = ax_[i];
     a.h2 = add96(k.h, k.h);
-    a.h2r = mul96(k.h, 2u * R);
+    a.h2r = q48(mul96(k.h, 2u * R));
     a.a = fx::Accel::from_raw(round_q16(mul96(k.h, 2u * R * R)));
   }
   have_ = false;
@@ -39,7 +49,8 @@ void SlotTrajectory::evaluate(std::size_t i, Axis& a, std::uint32_t n) const noe
   const std::uint64_t nn = std::uint64_t{n} * n;
   a.s = add96(add96(k.p0, mul96(k.v, n)), mul96(k.h, nn));                      // S(n) = P0 + V n + H n^2
   a.ds = add96(k.v, mul96(k.h, 2u * std::uint64_t{n} + 1u));                    // dS(n) = V + H (2n + 1)
-  a.w = add96(mul96(k.v, ref_->rate_hz), mul96(a.h2r, n));                      // W(n) = R V + 2 H R n
+  a.w = static_cast<std::int64_t>(static_cast<std::uint64_t>(q48(mul96(k.v, ref_->rate_hz))) +
+                                  static_cast<std::uint64_t>(a.h2r) * n);   // W(n) = R V + 2 H R n, modulo 2^64
 }
 
 SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
@@ -50,7 +61,7 @@ SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
     if (next) {
       a.s = add96(a.s, a.ds);
       a.ds = add96(a.ds, a.h2);
-      a.w = add96(a.w, a.h2r);
+      a.w = static_cast<std::int64_t>(static_cast<std::uint64_t>(a.w) + static_cast<std::uint64_t>(a.h2r));
     } else if (!same) {
       evaluate(i, a, n);
     }
@@ -58,8 +69,8 @@ SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
   n_ = n;
   have_ = true;
   // Every field given: no zero-initialisation of the result first (a memset per call).
-  return SlotSample{{SlotAxis{fx::Pos::from_raw(round_q32(ax_[0].s)), fx::Vel::from_raw(round_q16(ax_[0].w)), ax_[0].a},
-                     SlotAxis{fx::Pos::from_raw(round_q32(ax_[1].s)), fx::Vel::from_raw(round_q16(ax_[1].w)), ax_[1].a}}};
+  return SlotSample{{SlotAxis{fx::Pos::from_raw(round_q32(ax_[0].s)), fx::Vel::from_raw(w_q16(ax_[0].w)), ax_[0].a},
+                     SlotAxis{fx::Pos::from_raw(round_q32(ax_[1].s)), fx::Vel::from_raw(w_q16(ax_[1].w)), ax_[1].a}}};
 }
 
 SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
@@ -68,7 +79,7 @@ SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
     Axis a = ax_[i];
     evaluate(i, a, n);
     out.axis[i].p = fx::Pos::from_raw(round_q32(a.s));
-    out.axis[i].v = fx::Vel::from_raw(round_q16(a.w));
+    out.axis[i].v = fx::Vel::from_raw(w_q16(a.w));
     out.axis[i].a = a.a;
   }
   return out;

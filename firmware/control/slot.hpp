@@ -6,13 +6,15 @@
 // subtracts its own slot from its measured position once per period and works with
 // 32-bit deviations from then on (the lead's deviation arrives as such in STATE_DEV).
 //
-// Numbers: S, V, H and the rate W are 96-bit two's complement with 64 fraction bits
-// (Fix96: 2^-64 units; range +-2^31 units). The next tick is the normal case and costs
-// three 96-bit additions per axis (add with carry):
+// Numbers: S, V and H are 96-bit two's complement with 64 fraction bits (Fix96: 2^-64
+// units; range +-2^31 units); the rate W is 64-bit with 48 fraction bits (its increment
+// 2 H R rounded there: below 2^-49 units/s per tick, 2^-17 LSB of the output after 2^31
+// ticks). The next tick is the normal case and costs two 96-bit and one 64-bit addition
+// per axis (add with carry):
 //   S(n+1) = S(n) + dS(n),  dS(n+1) = dS(n) + 2H,  W(n+1) = W(n) + 2 H R,
 // dS(0) = V + H. Any other tick (the first sample, a jump, tick 0 after the 32-bit wrap)
-// evaluates the closed form modulo 2^96, which equals the recurrence bit for bit (both
-// are exact integer arithmetic modulo 2^96 on the same constants; tests check it over
+// evaluates the closed form modulo 2^96 (W modulo 2^64), which equals the recurrence bit
+// for bit (both are exact integer arithmetic on the same constants; tests check it over
 // random ticks, jumps and the wrap). The outputs are rounded once (round half up): the
 // position to fx::Pos (Q31.32), the rate and acceleration to Q15.16.
 //
@@ -117,9 +119,11 @@ class SlotTrajectory {
 
  private:
   struct Axis {
-    Fix96 h2, h2r;    // 2 H, 2 H R: the recurrence's increments
-    Fix96 s, ds, w;   // S(n), dS(n), W(n) of the last sampled n
-    fx::Accel a{};    // a_r = 2 H R^2, rounded
+    Fix96 h2;                // 2 H: the increment of dS
+    Fix96 s, ds;             // S(n), dS(n) of the last sampled n
+    std::int64_t w{0};       // W(n) with 48 fraction bits (only its Q15.16 rounding is used)
+    std::int64_t h2r{0};     // 2 H R with 48 fraction bits: the increment of W
+    fx::Accel a{};           // a_r = 2 H R^2, rounded
   };
   /// The closed form of axis i at n into a (from the configuration: the jump path).
   void evaluate(std::size_t i, Axis& a, std::uint32_t n) const noexcept;

@@ -54,7 +54,7 @@ void VehicleController::reset(const ControllerInit& init) noexcept {
   started_ = false;
 }
 
-VehicleController::Axis VehicleController::axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel,
+FX_INLINE inline VehicleController::Axis VehicleController::axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel,
                                                     AxisDev lead) noexcept {
   const fx::Dist d = fx::delta<16>(pos, s.p);  // the one absolute subtraction
   fx::Vel dv{}, rate{};

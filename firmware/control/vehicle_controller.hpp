@@ -130,7 +130,7 @@ class VehicleController {
     fx::Vel rate;
     fx::Accel cmd;
   };
-  Axis axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel, AxisDev lead) noexcept;
+  FX_INLINE Axis axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel, AxisDev lead) noexcept;
 
   LeaderFollowerLaw lf_{};
   LuenbergerCoef obs_coef_{};

@@ -10,6 +10,14 @@ namespace {
 
 constexpr std::uint32_t q16_one = 1u << 16;
 
+/// d = 0, field by field (a Deviation{} is a 16-byte memset call at -Os).
+void clear(fc::Deviation& d) noexcept {
+  d.dx = fx::Dist::from_raw(0);
+  d.dy = fx::Dist::from_raw(0);
+  d.dvx = fx::Vel::from_raw(0);
+  d.dvy = fx::Vel::from_raw(0);
+}
+
 /// a + (b - a) w, w in Q16 (0..2^16): the linear blend of one signal.
 constexpr fx::Q<16> mix(fx::Q<16> a, fx::Q<16> b, std::uint32_t w) noexcept {
   const std::int64_t diff = static_cast<std::int64_t>(b.raw) - a.raw;         // |diff| < 2^33
@@ -84,7 +92,7 @@ proto::CanState VehicleNode::can_state() const noexcept {
 // ---------------------------------------------------------------- 1. sensor
 
 void VehicleNode::read_sensor(std::uint32_t now) noexcept {
-  hal::PositionSample s;
+  hal::PositionSample& s = rx_sample_;  // a member: no zeroing per period
   const hal::SensorStatus st = sensor_.read(s);
   const bool usable = st == hal::SensorStatus::ok &&
                       (s.velocity_valid || cfg_.controller.rate_source != fc::RateSource::Measured);
@@ -352,8 +360,13 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   report_.mode = proto::Mode::init;
   report_.source = LeadSource::reference;
   report_.faults = 0;
-  report_.lead_dev = Deviation{};
-  report_.control = fc::ControllerOutput{now, {}, {}, {}, {}, Deviation{}, 0};
+  clear(report_.lead_dev);
+  fc::ControllerOutput& c = report_.control;
+  c.tick = now;
+  c.v_dot = c.u = c.w = fx::Accel::from_raw(0);
+  c.omega = fx::Rate::from_raw(0);
+  clear(c.publish);
+  c.flags = 0;
   report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, {}, {}, {}, now};
   report_.actuator = hal::ActuatorStatus::ok;
   report_.frames_taken = 0;
@@ -373,11 +386,19 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
     read_sensor(now);                         // 1
     drain(now);                               // 2
     choose_source(now);                       // 3
-    const Deviation target = source_ == LeadSource::lead        ? extrapolated(lead_, now)
-                             : source_ == LeadSource::lead_lead ? extrapolated(lead_lead_, now)
-                             : source_ == LeadSource::hold      ? hold_dev_
-                                                                : Deviation{};
-    dev_used_ = source_ == LeadSource::reference ? Deviation{} : blended(target);
+    // The lead's deviation the law uses (zero: the reference, or the lead's ideal slot).
+    switch (source_) {
+      case LeadSource::lead: target_ = extrapolated(lead_, now); break;
+      case LeadSource::lead_lead: target_ = extrapolated(lead_lead_, now); break;
+      case LeadSource::hold: target_ = hold_dev_; break;
+      case LeadSource::slot:
+      case LeadSource::reference: clear(target_); break;
+    }
+    if (source_ == LeadSource::reference) {
+      clear(dev_used_);
+    } else {
+      dev_used_ = blended(target_);
+    }
     report_.source = source_;
     report_.lead_dev = dev_used_;
 

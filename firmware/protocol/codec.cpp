@@ -231,9 +231,10 @@ StateDevResult decode_state_dev(const hal::CanFrame& f, DevScale sc) noexcept {
   if (cx == na || cy == na) return StateDevResult{DecodeStatus::out_of_range, {}};  // position is mandatory
   if ((cvx == na) != (cvy == na)) return StateDevResult{DecodeStatus::out_of_range, {}};
   const bool has_v = cvx != na;
-  const auto at_limit_bits = static_cast<std::uint8_t>(
-      (at_limit(cx, dev_limit) ? 1u : 0u) | (at_limit(cy, dev_limit) ? 2u : 0u) |
-      (has_v && at_limit(cvx, dev_limit) ? 4u : 0u) | (has_v && at_limit(cvy, dev_limit) ? 8u : 0u));
+  // |code| == dev_limit per field (the sender clamped), as a bit each.
+  const auto lim = [](std::int32_t c, unsigned bit) { return (c < 0 ? -c : c) == dev_limit ? bit : 0u; };
+  const auto at_limit_bits =
+      static_cast<std::uint8_t>(lim(cx, 1u) | lim(cy, 2u) | (has_v ? lim(cvx, 4u) | lim(cvy, 8u) : 0u));
   return StateDevResult{DecodeStatus::ok,
                         StateDev{static_cast<std::uint8_t>(node), static_cast<std::uint8_t>(hi >> 28),
                                  fx::Dist::from_raw(from_code(cx, sc.pos_frac())),

@@ -102,4 +102,5 @@ set_tests_properties(demo_end_to_end PROPERTIES LABELS "integration;uml;slow" RE
 add_test(NAME demo_realtime
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/demo_realtime.sh $<TARGET_FILE:formation-demo>
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_realtime)
-set_tests_properties(demo_realtime PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600)
+set_tests_properties(demo_realtime PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600
+  RUN_SERIAL TRUE)

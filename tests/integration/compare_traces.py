@@ -12,6 +12,10 @@ What timing may change, and so what is checked (docs/simulator.md, "Realtime mod
     barrier: the lead may have sent it already). That is the only timing-dependent input;
     its positions must stay within --pos-bound and its commands within --cmd-bound of
     lockstep's.
+  * Each period the world ended without a vehicle's command of that period (late or
+    missed, summary.json) held a command one period old: the bounds grow by
+    --pos-per-fault and --cmd-per-fault for every such period of any vehicle (a
+    follower feels its leads' too).
 Prints the largest differences per vehicle; exit 0 when every check holds, 1 otherwise.
 """
 import argparse
@@ -35,6 +39,8 @@ def main():
     ap.add_argument("--leader", default="1")
     ap.add_argument("--pos-bound", type=float, default=1e-3)
     ap.add_argument("--cmd-bound", type=float, default=0.05)
+    ap.add_argument("--pos-per-fault", type=float, default=2e-4)
+    ap.add_argument("--cmd-per-fault", type=float, default=0.02)
     a = ap.parse_args()
     rt = load(a.realtime + "/trace.csv")
     ls = load(a.lockstep + "/trace.csv")
@@ -48,6 +54,10 @@ def main():
         fr = v["frames"]
         timing_faults[str(v["id"])] = fr["late"] + fr["missed"]
     ids = sorted({k[1] for k in rt}, key=int)
+    total_faults = sum(timing_faults.values())
+    pos_bound = a.pos_bound + a.pos_per_fault * total_faults
+    cmd_bound = a.cmd_bound + a.cmd_per_fault * total_faults
+    print(f"bounds: position {pos_bound:.3g} DU, command {cmd_bound:.3g} ({total_faults} late or missed periods in all)")
     for vid in ids:
         dpos = dcmd = 0.0
         differ = 0
@@ -61,7 +71,7 @@ def main():
             differ += r != l
         line = f"V{vid}: rows differing {differ}, max |dpos| {dpos:.3g} DU, max |dcmd| {dcmd:.3g}, " \
                f"late+missed periods {timing_faults.get(vid, 0)}"
-        good = dpos <= a.pos_bound and dcmd <= a.cmd_bound
+        good = dpos <= pos_bound and dcmd <= cmd_bound
         if vid == a.leader and timing_faults.get(vid, 0) == 0:
             good = good and differ == 0
             line += " (leader: must equal lockstep)"

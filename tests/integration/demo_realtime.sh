@@ -9,7 +9,10 @@
 #   3. the world got almost every command in its own period (late + missed <= 5 of 501
 #      per vehicle: a loaded machine may delay one);
 #   4. the trace differs from lockstep only by what timing explains (compare_traces.py):
-#      the leader's rows equal lockstep's, followers within 1e-3 DU / 0.05 in command.
+#      the leader's rows equal lockstep's, followers within 1e-3 DU / 0.05 in command,
+#      each bound growing by 2e-4 DU / 0.02 per late or missed period (a command held
+#      one period too long).
+# The test runs alone (RUN_SERIAL): it is paced by the wall clock.
 set -u
 demo=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
@@ -29,8 +32,12 @@ for id in 1 2 3 4 5; do
   grep -h 'realtime:' "$log"
   # The world runs 501 periods; a vehicle's timer may start one more before the end
   # reaches it (a realtime vehicle runs on its own clock until it is stopped).
-  check "grep -Eq 'V$id stopped \(signal\) after 50[123] periods' '$log'" \
-    "vehicle $id ran every period (501, or up to 2 more after the world's last) and stopped cleanly"
+  # Every period of the world's 501 was run or skipped as a missed timer expiry (a late
+  # wake-up), and the vehicle stopped on the demo's signal.
+  periods=$(sed -n 's/.* realtime: \([0-9]*\) periods, \([0-9]*\) timer expiries missed.*/\1/p' "$log")
+  skipped=$(sed -n 's/.* realtime: \([0-9]*\) periods, \([0-9]*\) timer expiries missed.*/\2/p' "$log")
+  check "grep -q 'V$id stopped (signal)' '$log' && [ -n '$periods' ] && [ \$(($periods + $skipped)) -ge 501 ]" \
+    "vehicle $id covered the world's 501 periods (ran ${periods:-?}, skipped ${skipped:-?}) and stopped cleanly"
   first=$(sed -n 's/.* first tick \([0-9]*\), left init at tick \([0-9]*\)$/\1/p' "$log")
   left=$(sed -n 's/.* first tick \([0-9]*\), left init at tick \([0-9]*\)$/\2/p' "$log")
   check "[ -n '$first' ] && [ -n '$left' ] && [ \$(($left - $first)) -le 5 ]" \

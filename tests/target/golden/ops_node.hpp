@@ -40,22 +40,32 @@ struct Plant {
   }
 };
 
+/// The plant's sample is formed by prepare() (before the node's period, as a sensor
+/// driver's interrupt would), so that read() costs what a real driver's does: a copy.
+/// (The plant model's sincos is no part of the node's period.)
 class PlantSensor final : public hal::PositionSensor {
  public:
   const Plant* plant{nullptr};
   std::uint32_t tick{0};
+  void prepare() noexcept {
+    if (plant == nullptr) return;
+    const fx::CosSin cs = fx::sincos(plant->psi);
+    sample_ = hal::PositionSample{};
+    sample_.x = plant->x;
+    sample_.y = plant->y;
+    sample_.vx = fx::mul<16>(plant->v, cs.cos);
+    sample_.vy = fx::mul<16>(plant->v, cs.sin);
+    sample_.velocity_valid = true;
+    sample_.tick = tick;
+  }
   hal::SensorStatus read(hal::PositionSample& out) noexcept override {
     if (plant == nullptr) return hal::SensorStatus::no_data;
-    const fx::CosSin cs = fx::sincos(plant->psi);
-    out = hal::PositionSample{};
-    out.x = plant->x;
-    out.y = plant->y;
-    out.vx = fx::mul<16>(plant->v, cs.cos);
-    out.vy = fx::mul<16>(plant->v, cs.sin);
-    out.velocity_valid = true;
-    out.tick = tick;
+    out = sample_;
     return hal::SensorStatus::ok;
   }
+
+ private:
+  hal::PositionSample sample_{};
 };
 
 class HeldActuator final : public hal::Actuator {
@@ -120,6 +130,8 @@ struct Chain {
   static ChainOut step(std::uint32_t k) noexcept {
     sensor[0].tick = k;
     sensor[1].tick = k;
+    sensor[0].prepare();
+    sensor[1].prepare();
     const fnode::StepReport& r1 = n1->step(hal::Tick{k, 0, 0});
     const fnode::StepReport& r2 = n2->step(hal::Tick{k, 0, 0});
     bus->step();

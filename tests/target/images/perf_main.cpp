@@ -143,6 +143,8 @@ void node_chain() {
   for (std::uint32_t k = 0; k < 200; ++k) {
     Chain::sensor[0].tick = k;
     Chain::sensor[1].tick = k;
+    Chain::sensor[0].prepare();  // the plant model's trig, outside the node's period
+    Chain::sensor[1].prepare();
     std::uint32_t t = target::instr_begin();
     const fnode::StepReport& r1 = Chain::n1->step(hal::Tick{k, 0, 0});
     lead.add(target::instr_end(t));

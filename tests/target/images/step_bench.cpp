@@ -22,6 +22,7 @@
 // frame's codes) with loose tolerances, so both compute the same thing. The ctest runs
 // the image twice and requires every line with "instr" in it (all figures) identical.
 #include <cstddef>
+#include <new>
 #include <cstdint>
 
 #include "control/flatness.hpp"
@@ -33,6 +34,7 @@
 #include "golden/golden.hpp"
 #include "golden/ops_control.hpp"
 #include "hal/can_port.hpp"
+#include "node/vehicle_node.hpp"
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
 #include "step_float.hpp"
@@ -331,6 +333,70 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
   g_parts = Parts{};
 }
 
+/// A sensor that returns the sample set before the period (as a driver's interrupt
+/// would have stored it), and an actuator that keeps the command.
+class BenchSensor final : public hal::PositionSensor {
+ public:
+  hal::PositionSample sample{};
+  hal::SensorStatus read(hal::PositionSample& out) noexcept override {
+    out = sample;
+    return hal::SensorStatus::ok;
+  }
+};
+class BenchActuator final : public hal::Actuator {
+ public:
+  hal::ActuatorCommand last{};
+  hal::ActuatorStatus command(const hal::ActuatorCommand& c) noexcept override {
+    last = c;
+    return hal::ActuatorStatus::ok;
+  }
+};
+
+/// The whole node period (fnode::VehicleNode::step of a follower: sensor, the lead's
+/// STATE_DEV in, validation and sequence tracking, lead source and blending, slot,
+/// controller, own STATE_DEV out, actuator, STATUS / REF_CHECK at their rates) on the
+/// trivial port, along the recorded lf/measured run: what the node costs by itself,
+/// without a bus model (the FakeBus of target.perf adds its own queues).
+void node_period() {
+  const golden::Set* s = find("VehicleController lf/measured closed loop");
+  if (s == nullptr) return;
+  static fnode::NodeConfig cfg{};
+  cfg.id = kSelf;
+  cfg.lead = kLead;
+  cfg.controller = golden::control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, true);
+  cfg.init = golden::control::controller_init();
+  cfg.reference = golden::control::kReference;
+  BenchPort port;
+  BenchSensor sensor;
+  BenchActuator actuator;
+  static fnode::VehicleNode* node = nullptr;
+  alignas(fnode::VehicleNode) static unsigned char storage[sizeof(fnode::VehicleNode)];
+  node = new (storage) fnode::VehicleNode(cfg, port, sensor, actuator);
+  TARGET_CHECK(node->config_error() == fnode::NodeConfigError::ok);
+  Stats st;
+  std::uint32_t normal = 0;
+  for (std::uint32_t k = 0; k < s->count; ++k) {
+    const golden::Word* v = s->data + k * (std::size_t{s->n_in} + s->n_out);
+    const fc::ControllerInput in = golden::Codec<fc::ControllerInput>::get(v);
+    port.has_rx = lead_frame(in, port.rx);
+    sensor.sample = hal::PositionSample{in.x, in.y, in.vx, in.vy, true, in.tick, 0};
+    const std::uint32_t t = target::instr_begin();
+    const fnode::StepReport& r = node->step(hal::Tick{in.tick, 0, 0});
+    st.add(target::instr_end(t));
+    if (r.mode == proto::Mode::normal) ++normal;
+  }
+  TARGET_CHECK(normal > s->count / 2);
+  target::write("node VehicleNode::step follower (trivial port): instr ");
+  target::write_u(st.mean());
+  target::write(" (min/max ");
+  target::write_u(st.min);
+  target::write("/");
+  target::write_u(st.max);
+  target::write("), sizeof(fnode::VehicleNode) ");
+  target::write_u(sizeof(fnode::VehicleNode));
+  target::write("\n");
+}
+
 /// The flatness transform alone (the largest single part of VehicleController::step),
 /// on the flat inputs and rates of the lf/measured run.
 void transform_alone() {
@@ -371,6 +437,7 @@ int main() {
   run_case("ratefree/passive", "VehicleController ratefree/passive closed loop", fc::Law::RateFree,
            fc::RateSource::PassiveFilter);
   transform_alone();
+  node_period();
   target::write("ram sizeof(fc::VehicleController) = ");
   target::write_u(sizeof(fc::VehicleController));
   target::write(" bytes (budget 192), sizeof(fc::SlotTrajectory) = ");
