@@ -98,18 +98,15 @@ TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx
   }
   fx::Accel vdot = fx::Accel::from_raw(fx::sat32(rshift_round(mul32x32(c_.raw, u.raw) + mul32x32(s_.raw, w.raw), 30)));
   // omega = (c w - s u) / v: the lateral acceleration in Q46, narrowed to Q24, times
-  // y 2^(half - 16) / 2^30, to Q16: a24 y / 2^(54 - half) = (a24 y / 2^32) / 2^(22 - half).
+  // y 2^(half - 16) / 2^30, to Q24 (fx::Rate): a24 y / 2^(46 - half).
+  static_assert(fx::Rate::frac_bits == 24, "the shifts below assume a Q7.24 turn rate");
   const std::int64_t lat = mul32x32(c_.raw, w.raw) - mul32x32(s_.raw, u.raw);  // Q46, |lat| < 2^62
   const std::int64_t a24 = rshift_round(lat, 22);
   std::int32_t om_raw = 0;
-  const int sh = 22 - inv.half;  // omega = (a24 y / 2^32) / 2^sh
-  if (a24 >= INT32_MIN && a24 <= INT32_MAX && sh >= 1) {
-    // The high word of the product (truncated), then the rounded shift in 32 bits: one
-    // SMULL and three 32-bit operations (the truncation adds < 2^-32 LSB relative).
-    const auto hi = static_cast<std::int32_t>(mul32x32(static_cast<std::int32_t>(a24), y) >> 32);
-    om_raw = (hi >> sh) + ((hi >> (sh - 1)) & 1);
-  } else {  // |a_lat| >= 128 units/s^2, or v below ~2^-6: the exact 64x32-bit product
-    om_raw = fx::sat32(detail::mul_shift_u32(lat, inv.y, 76 - inv.half));
+  if (a24 >= INT32_MIN && a24 <= INT32_MAX) {
+    om_raw = fx::sat32(rshift_round(mul32x32(static_cast<std::int32_t>(a24), y), 46 - inv.half));
+  } else {  // |a_lat| >= 128 units/s^2: the exact 64x32-bit product
+    om_raw = fx::sat32(detail::mul_shift_u32(lat, inv.y, 68 - inv.half));
   }
   fx::Rate om = fx::Rate::from_raw(om_raw);
   if (vdot.raw > cfg_.a_max.raw) { vdot = cfg_.a_max; flags = static_cast<std::uint8_t>(flags | kAccelLimited); }

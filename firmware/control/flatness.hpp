@@ -15,7 +15,7 @@
 // Numerics (no division, no floating point): v^2 = vx^2 + vy^2 exact in 64 bits (Q32);
 // 1/v from a normalised reciprocal square root in 32-bit products (rsqrt_norm: count
 // leading zeros, a 96-entry uint16 table, two Newton steps; relative error <= 2^-25,
-// far below the Q15.16 outputs);
+// far below the outputs' resolution);
 // c, s in Q1.30; v_dot rounded once from a 64-bit sum; omega = (c w - s u) / v from the
 // lateral acceleration narrowed to Q7.24 (saturating at +-128 units/s^2: larger values
 // take an exact 64x32-bit path) times 1/v, rounded once.

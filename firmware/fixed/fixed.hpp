@@ -237,7 +237,8 @@ using Gain  = Q<16>;  ///< control gains and filter rates: +-32768, 1.5e-5 resol
 using Coef  = Q<30>;  ///< dimensionless coefficients in (-2, 2): discretisation factors
 using Unit  = Q<30>;  ///< unit-vector components (cos, sin): [-1, 1], 9.3e-10 resolution
 using Angle = Q<29>;  ///< angle in radians: +-4 (covers +-pi), 1.9e-9 rad resolution
-using Rate  = Q<16>;  ///< turn rate, rad/s
+using Rate  = Q<24>;  ///< turn rate, rad/s: Q7.24, +-128, 6e-8 resolution (a lateral error of
+                      ///< v 2^-25 / (kp + cp) at speed v: 3e-5 DU at 1000 DU/TU; Q15.16 gave 4.6e-3)
 using Time  = Q<16>;  ///< short durations (control period): 1.5e-5 s resolution
 
 }  // namespace fx

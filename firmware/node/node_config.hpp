@@ -150,6 +150,8 @@ constexpr NodeConfigError NodeConfig::validate() const noexcept {
   const NodeConfigError e = validate_static(*this);
   if (e != NodeConfigError::ok) return e;
   if (!std::is_constant_evaluated() && controller.validate() != fc::ConfigError::Ok) return NodeConfigError::controller;
+  // The commanded turn rate must fit the ACTUATOR frame (+-8 rad/s at 2^-24).
+  if (controller.transform.omega_max.raw > proto::act_limit) return NodeConfigError::controller;
   return NodeConfigError::ok;
 }
 

@@ -269,7 +269,9 @@ EncodeResult encode(const Actuator& m) noexcept {
   if (mode >= actuator_mode_count) return EncodeResult{hal::CanFrame{}, EncodeStatus::bad_value, 0};
   std::uint64_t w = 0;
   put_s(w, 0, act_bits, to_code(m.vdot.raw, 16, act_limit, 1u, r.clamped));
-  put_s(w, 28, act_bits, to_code(m.omega.raw, 16, act_limit, 2u, r.clamped));
+  // omega travels at its own resolution (fx::Rate, 2^-24): the code is the raw value.
+  static_assert(fx::Rate::frac_bits == actuator_omega_frac, "ACTUATOR omega carries fx::Rate as it is");
+  put_s(w, 28, act_bits, to_code(m.omega.raw, fx::Dist::frac_bits, act_limit, 2u, r.clamped));
   put(w, 56, seq_bits, seq_of(m.seq));
   put(w, 60, 2, mode);
   return finish(r, w);
@@ -290,7 +292,7 @@ DecodeStatus decode(const hal::CanFrame& f, Actuator& out) noexcept {
   out.vehicle = node;
   out.mode = static_cast<ActuatorMode>(mode);
   out.vdot = fx::Accel::from_raw(from_code(cv, 16));
-  out.omega = fx::Rate::from_raw(from_code(cw, 16));
+  out.omega = fx::Rate::from_raw(static_cast<std::int32_t>(cw));  // the code is the raw Q7.24 value
   out.at_limit = static_cast<std::uint8_t>((at_limit(cv, act_limit) ? 1u : 0u) | (at_limit(cw, act_limit) ? 2u : 0u));
   out.seq = static_cast<std::uint8_t>(get_u(w, 56, seq_bits));
   return DecodeStatus::ok;

@@ -33,7 +33,7 @@ namespace proto {
 
 /// Protocol revision, sent in RefCheck; a node that sees another revision treats it as
 /// a reference mismatch.
-inline constexpr std::uint8_t protocol_version = 1;
+inline constexpr std::uint8_t protocol_version = 2;  ///< 2: ACTUATOR omega at 2^-24 (was 2^-16)
 
 /// Width of the per-frame sequence counter of every periodic frame except SYNC.
 inline constexpr unsigned seq_bits = 4;
@@ -202,11 +202,13 @@ enum class ActuatorMode : std::uint8_t {
 };
 inline constexpr std::uint8_t actuator_mode_count = 2;
 
-/// Vehicle -> simulator world: the commanded inputs of the unicycle, LSB 2^-16, range
-/// +-2048 (units/s^2 or units/s, rad/s).
+/// Vehicle -> simulator world: the commanded inputs of the unicycle: vdot with LSB 2^-16,
+/// range +-2048 (units/s^2 or units/s); omega with LSB 2^-24 (fx::Rate as it is), range
+/// +-8 rad/s (a turn-rate limit above it is rejected at configuration).
 /// Layout, 8 bytes: vdot 0..27, omega 28..55 (int28), seq 56..59, mode 60..61,
 /// reserved 62..63 (0). seq: low 4 bits of the tick whose sensor frames the command was
 /// computed from. Field order for clamped/at_limit: vdot=bit0, omega=bit1.
+inline constexpr int actuator_omega_frac = 24;  ///< fraction bits of the omega field
 struct Actuator {
   std::uint8_t vehicle{0};
   std::uint8_t seq{0};

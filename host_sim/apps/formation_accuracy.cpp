@@ -16,7 +16,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "scenario/scenario.hpp"
 #include "sim/accuracy.hpp"
@@ -61,14 +63,21 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 0;
   double fail_above = -1;
   app.add_option("scenario", file, "scenario TOML file")->required()->check(CLI::ExistingFile);
-  app.add_option("--duration", opt.duration, "run length in TU (default: the scenario's sim.duration)")
-      ->check(CLI::PositiveNumber);
+  // CLI::PositiveNumber's message prints DBL_MAX in full; this one says what is wrong.
+  const CLI::Validator positive(
+      [](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double d = std::strtod(v.c_str(), &end);
+        if (end == v.c_str() || *end != '\0') return "not a number: " + v;
+        return d > 0 && std::isfinite(d) ? std::string{} : "must be a positive number, got " + v;
+      },
+      "> 0");
+  app.add_option("--duration", opt.duration, "run length in TU (default: the scenario's sim.duration)")->check(positive);
   auto* seed_opt = app.add_option("--seed", seed, "run seed (replaces estimator.init_seed and sensors.seed; "
                                                   "default: the scenario's estimator.init_seed)");
   app.add_option("--threshold", opt.threshold, "report the first period with a position difference above this (DU)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--fail-above", fail_above, "exit 1 when the overall maximum exceeds this (DU)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive);
+  app.add_option("--fail-above", fail_above, "exit 1 when the overall maximum exceeds this (DU)")->check(positive);
   app.add_option("--keep-trace", opt.keep_trace, "write the fixed-point run's world trace (trace.csv format) here");
   try {
     app.parse(argc, argv);

@@ -144,7 +144,7 @@ int main(int argc, char** argv) {
     a.vehicle = static_cast<std::uint8_t>(id);
     a.seq = seq;
     a.vdot = fx::host::to_q<16>(vdot);
-    a.omega = fx::host::to_q<16>(omega);
+    a.omega = fx::host::to_q<fx::Rate::frac_bits>(omega);
     const auto enc = proto::encode(a);
     while (io.send(enc.frame) == hal::CanStatus::tx_full) usleep(100);
     done = tick;

@@ -135,7 +135,7 @@ fc::ControllerConfig make_controller_config(const PhysicalParams& p) {
   if (p.rate_source == fc::RateSource::PassiveFilter) c.passive = passive_coef(p.passive.tau, dt);
   if (p.law == fc::Law::RateFree) c.rate_free = rate_free_coef(p.rate_free, dt);
   c.transform.a_max = q_checked<16>(p.transform.a_max, "a_max");
-  c.transform.omega_max = q_checked<16>(p.transform.omega_max, "omega_max");
+  c.transform.omega_max = q_checked<fx::Rate::frac_bits>(p.transform.omega_max, "omega_max");
   c.transform.v_min = q_checked<16>(p.transform.v_min, "v_min");
   c.transform.c0 = q_checked<30>(std::cos(p.transform.heading0), "cos(heading0)");
   c.transform.s0 = q_checked<30>(std::sin(p.transform.heading0), "sin(heading0)");

@@ -476,6 +476,12 @@ Scenario parse(const toml::table& root, const std::string& file) {
     TableReader r(ctx, *t, "limits");
     s.limits.a_max = r.req_number("a_max", positive(1e6));
     s.limits.omega_max = r.req_number("omega_max_deg", positive(1e6)) * kDeg;
+    // The ACTUATOR frame carries the turn rate in 28 bits at 2^-24 rad per TU (the
+    // firmware's fx::Rate): +-8 rad/TU.
+    if (s.limits.omega_max >= 8.0) {
+      r.fail_at("omega_max_deg", "must be below 458.3 (8 rad/TU, the ACTUATOR frame's turn-rate range), got " +
+                                     fmt_num(s.limits.omega_max / kDeg));
+    }
     s.limits.v_min = r.opt_number("v_min", positive(1e3), 0.05);
     r.finish();
   }

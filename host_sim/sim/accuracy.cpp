@@ -3,11 +3,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "sim/discrete_model.hpp"
@@ -69,6 +72,31 @@ bool parse_row(const std::string& line, Row& r) {
   return true;
 }
 
+/// The scenario loader's range checks (host_sim/scenario/scenario.cpp) for a duration
+/// other than sim.duration: period count, and the reference's speed and position within
+/// half the firmware's Q15.16 / Q31.32 ranges over [0, duration].
+void check_duration(const scenario::Scenario& s, double duration) {
+  if (static_cast<double>(s.sim.control_rate_hz) * duration > 1e8) {
+    throw std::invalid_argument("duration * control_rate_hz exceeds 1e8 periods");
+  }
+  constexpr double kPosLimit = 1073741824.0, kVelLimit = 16384.0;  // 2^30 DU, 2^14 DU/TU
+  const scenario::Reference& r = s.reference;
+  for (const auto& [p0, v0, a] : {std::tuple{r.p0.x, r.v0.x, r.a.x}, std::tuple{r.p0.y, r.v0.y, r.a.y}}) {
+    double p_max = std::max(std::fabs(p0), std::fabs(p0 + v0 * duration + a * duration * duration / 2));
+    if (a != 0 && -v0 / a > 0 && -v0 / a < duration) {
+      const double tv = -v0 / a;
+      p_max = std::max(p_max, std::fabs(p0 + v0 * tv + a * tv * tv / 2));
+    }
+    if (std::fabs(v0 + a * duration) > kVelLimit || p_max > kPosLimit) {
+      char msg[200];
+      std::snprintf(msg, sizeof msg,
+                    "the reference leaves the firmware's speed (2^14 DU/TU) or position (2^30 DU) range within %g TU: "
+                    "shorten the run", duration);
+      throw std::invalid_argument(msg);
+    }
+  }
+}
+
 }  // namespace
 
 void Extreme::feed(double diff, long k, double time) noexcept {
@@ -86,6 +114,7 @@ AccuracyReport compare_fixed_double(const scenario::Scenario& base, const Accura
   scenario::Scenario s = batch::with_seed(base, seed);
   s.outputs.trace_every = 1;  // every period in the world trace
   const double duration = opt.duration > 0 ? opt.duration : s.sim.duration;
+  check_duration(s, duration);
   const std::size_t n = s.vehicles.size();
 
   // Construct the model first: it rejects what it does not cover before the long run.

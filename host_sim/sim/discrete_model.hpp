@@ -13,9 +13,10 @@
 //        passed directly), extrapolated by its age (1 period: dx + dvx dt, as
 //        fc::extrapolate). At k = 0 nothing has been heard: the lead's ideal slot (zero
 //        deviation, the node's start-up grace); the switch to the lead at k = 1 ramps
-//        linearly over blend_ticks from the deviation used before (weight j / N, j = 1..N,
-//        as VehicleNode::blended). The formation lead and the rate-free law use the
-//        reference (zero deviation) throughout;
+//        linearly over N = blend_ticks periods from the deviation used before (weight
+//        j / N at the j-th period; VehicleNode::blended uses j round(2^16 / N) / 2^16 and
+//        exactly 1 at j = N). The formation lead and the rate-free law use the reference
+//        (zero deviation) throughout;
 //     3. per axis: the deviation from the slot S = x_r - D, d = x - S; the rate source
 //        (measured v | Luenberger prediction | passive filter of d with the slot's
 //        movement since the last period); the law: leader-follower (Eq. 8 in deviation

@@ -44,7 +44,7 @@ namespace board {
   c.controller.rate_free.g_eps.raw = 0;
   c.controller.rate_free.g_beta.raw = 0;
   c.controller.transform.a_max.raw = 78643;
-  c.controller.transform.omega_max.raw = 102944;
+  c.controller.transform.omega_max.raw = 26353589;
   c.controller.transform.v_min.raw = 3277;
   c.controller.transform.c0.raw = 1063292242;
   c.controller.transform.s0.raw = 149435979;

@@ -41,7 +41,7 @@ struct ActuatorCommand {
   Mode mode{Mode::accel_rate};
   fx::Accel v_dot{};  ///< along-heading acceleration, Q15.16 (mode accel_rate)
   fx::Vel v{};        ///< speed set-point, Q15.16 (mode speed_rate)
-  fx::Rate omega{};   ///< turn rate, rad/s, Q15.16 (both modes)
+  fx::Rate omega{};   ///< turn rate, rad/s, Q7.24 (both modes)
   std::uint32_t tick{0};  ///< control-period number that produced the command
 
   friend constexpr bool operator==(const ActuatorCommand&, const ActuatorCommand&) = default;

@@ -78,7 +78,7 @@ inline constexpr fc::PassiveCoef kPassive{fx::Coef::from_raw(52367007), fc::Rate
 inline constexpr fc::RateFreeCoef kRateFree{fx::Coef::from_raw(1011211968), fc::TimeCoef::from_raw(514939),
                                             fx::Gain::from_raw(720896), fx::Gain::from_raw(1243458)};
 /// Paper limits: a_max = 1.2, omega_max = pi/2, v_min = 0.05, heading 0.
-inline constexpr fc::TransformConfig kTransform{fx::Accel::from_raw(78643), fx::Rate::from_raw(102944),
+inline constexpr fc::TransformConfig kTransform{fx::Accel::from_raw(78643), fx::Rate::from_raw(26353589),
                                                 fx::Vel::from_raw(3277), fx::Unit::from_raw(1 << 30),
                                                 fx::Unit::from_raw(0)};
 /// The paper's reference at 100 Hz: x_r = t/2 + t^2/2, y_r = 0 (V = 0.005 per tick

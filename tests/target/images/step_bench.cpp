@@ -276,7 +276,7 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
       // quantisation; the limits make both saturate at the same bounds).
       constexpr float kTol = 2e-3f;
       near("v_dot", k, fo.v_dot, fbench::q16(out.v_dot.raw), kTol);
-      near("omega", k, fo.omega, fbench::q16(out.omega.raw), kTol);
+      near("omega", k, fo.omega, fbench::q24(out.omega.raw), kTol);
       near("u", k, fo.u, fbench::q16(out.u.raw), kTol);
       near("w", k, fo.w, fbench::q16(out.w.raw), kTol);
       near("publish vx", k, fo.pub_vx, fbench::q16(out.publish.dvx.raw + again.axis[0].v.raw), kTol);

@@ -57,6 +57,7 @@ std::int64_t to_code(float v, float inv_lsb) noexcept {
 }  // namespace
 
 float q16(std::int32_t raw) noexcept { return static_cast<float>(raw) * (1.0f / 65536.0f); }
+float q24(std::int32_t raw) noexcept { return static_cast<float>(raw) * (1.0f / 16777216.0f); }
 float pos(fx::Pos p) noexcept { return i64f(p.raw, fx::Pos::frac_bits); }
 
 FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig& r, proto::DevScale sc,
@@ -93,7 +94,7 @@ FloatConfig make_config(const fc::ControllerConfig& c, const fc::ReferenceConfig
   f.g_eps = q16(c.rate_free.g_eps.raw);
   f.g_beta = q16(c.rate_free.g_beta.raw);
   f.a_max = q16(c.transform.a_max.raw);
-  f.omega_max = q16(c.transform.omega_max.raw);
+  f.omega_max = q24(c.transform.omega_max.raw);
   f.v_min = q16(c.transform.v_min.raw);
   f.c0 = i64f(c.transform.c0.raw, 30);
   f.s0 = i64f(c.transform.s0.raw, 30);

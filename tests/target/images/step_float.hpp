@@ -82,6 +82,7 @@ FloatOut step(const FloatConfig& c, FloatState& s, hal::CanPort& port, std::uint
 
 /// Fixed-point raw values to float, for the conversion of inputs and the comparison.
 [[nodiscard]] float q16(std::int32_t raw) noexcept;
+[[nodiscard]] float q24(std::int32_t raw) noexcept;  ///< a Q7.24 raw value (fx::Rate)
 [[nodiscard]] float pos(fx::Pos p) noexcept;
 
 }  // namespace fbench

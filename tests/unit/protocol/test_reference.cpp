@@ -27,9 +27,10 @@ TEST(ProtocolReference, Crc32CheckValue) {
 }
 
 TEST(ProtocolReference, GoldenValueOfThePapersReference) {
-  // python3 -c "import zlib,struct; print(hex(zlib.crc32(b'FRM\x01' +
+  // Protocol version 2:
+  // python3 -c "import zlib,struct; print(hex(zlib.crc32(b'FRM\x02' +
   //   struct.pack('<qqiiiiIIBB', 0, 0, 1<<15, 0, 1<<16, 0, 0, 20000, 14, 13))))"
-  CHECK_EQUAL(0x74E9623Du, proto::reference_check(paper()));
+  CHECK_EQUAL(0xBDDD7930u, proto::reference_check(paper()));
 }
 
 TEST(ProtocolReference, EveryFieldChangesTheCheck) {

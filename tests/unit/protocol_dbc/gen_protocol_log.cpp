@@ -182,17 +182,18 @@ int main(int argc, char** argv) {
     // Actuator, both modes (the DBC multiplexes vdot / v on `mode`).
     for (int rep = 0; rep < 3; ++rep) {
       const double amax = proto::act_limit * l16;
-      const double a = rep != 1 ? uni(-amax, amax) : -amax, om = rep != 1 ? uni(-amax, amax) : amax;
+      const double omax = proto::act_limit * std::ldexp(1.0, -fx::Rate::frac_bits);  // the omega field's LSB is 2^-24
+      const double a = rep != 1 ? uni(-amax, amax) : -amax, om = rep != 1 ? uni(-omax, omax) : omax;
       proto::Actuator m;
       m.vehicle = v;
       m.seq = static_cast<std::uint8_t>(g() % 16);
       m.mode = rep == 2 ? proto::ActuatorMode::speed_rate : proto::ActuatorMode::accel_rate;
       m.vdot = to_q<16>(a);
-      m.omega = to_q<16>(om);
+      m.omega = to_q<fx::Rate::frac_bits>(om);
       w.frame(proto::encode(m), nn("ACTUATOR", n));
       w.raw("mode", static_cast<int>(m.mode));
       w.phys(rep == 2 ? "v" : "vdot", a, l16);
-      w.phys("omega", om, l16);
+      w.phys("omega", om, std::ldexp(1.0, -fx::Rate::frac_bits));
       w.raw("seq", m.seq);
       w.next();
     }
