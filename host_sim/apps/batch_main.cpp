@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Batch runner: scenarios x seeds through the firmware core on an in-memory CAN bus"};
   std::vector<std::string> files;
   std::size_t runs = 1;
-  std::uint64_t seed0 = 1;
+  std::optional<std::uint64_t> seed0;  // none: the scenarios' own seeds (run r adds r)
   unsigned threads = 0;
   std::string out_path;
   std::string trace_dir;
@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
   batch::RunOptions opt;
   app.add_option("scenarios", files, "scenario files (TOML)")->required()->check(CLI::ExistingFile);
   app.add_option("--runs", runs, "runs per scenario (seeds seed, seed+1, ...)")->check(CLI::Range(1, 1000000));
-  app.add_option("--seed", seed0, "seed of run 0 (replaces estimator.init_seed and sensors.seed)");
+  app.add_option("--seed", seed0,
+                 "seed of run 0, replacing estimator.init_seed and sensors.seed (default: the scenario's own seeds, "
+                 "run r adding r: run 0 is the demo's run)");
   app.add_option("--threads", threads, "worker threads (0: all cores)");
   app.add_option("--out", out_path, "JSON-lines output file (default: stdout)");
   app.add_option("--max-duration", opt.max_duration, "run length in TU (default: the scenario's sim.duration)")

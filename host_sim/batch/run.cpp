@@ -278,6 +278,18 @@ RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t
   return run_impl<scenario::kMaxVehicles + 1>(s, run, seed, opt);
 }
 
+RunResult run_own_seeds(const scenario::Scenario& base, std::size_t run, const RunOptions& opt) {
+  scenario::Scenario s = base;
+  s.estimator.init_seed += run;
+  s.sensors.seed += run;
+  if (!s.faults.empty()) throw std::invalid_argument(s.name + ": formation-batch does not model [[faults]]; use formation-demo");
+  const std::size_t n = s.vehicles.size();
+  if (n == 0 || n > scenario::kMaxVehicles) throw std::invalid_argument(s.name + ": 1..15 vehicles");
+  const std::uint64_t seed = s.estimator.init_seed;
+  if (n + 1 <= 6) return run_impl<6>(s, run, seed, opt);
+  return run_impl<scenario::kMaxVehicles + 1>(s, run, seed, opt);
+}
+
 std::string to_json(const RunResult& r) {
   std::ostringstream o;
   o.precision(9);

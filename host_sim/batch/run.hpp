@@ -83,6 +83,10 @@ RunResult run_one(const scenario::Scenario& base, std::size_t run, std::uint64_t
 /// The scenario with the run's seed applied (estimator.init_seed, sensors.seed).
 scenario::Scenario with_seed(const scenario::Scenario& base, std::uint64_t seed);
 
+/// Fly run `run` with the scenario's own seeds, each offset by `run` (run 0 is the
+/// scenario as formation-demo flies it); the reported seed is estimator.init_seed + run.
+RunResult run_own_seeds(const scenario::Scenario& base, std::size_t run, const RunOptions& opt);
+
 /// One JSON object on one line (no trailing newline); stable key order.
 std::string to_json(const RunResult& r);
 

@@ -28,6 +28,14 @@ std::vector<Job> make_jobs(std::size_t scenarios, std::size_t runs, std::uint64_
   return jobs;
 }
 
+std::vector<Job> make_jobs(std::size_t scenarios, std::size_t runs, std::optional<std::uint64_t> seed0,
+                           const RunOptions& opt) {
+  if (seed0) return make_jobs(scenarios, runs, *seed0, opt);
+  std::vector<Job> jobs = make_jobs(scenarios, runs, std::uint64_t{0}, opt);
+  for (Job& j : jobs) j.own_seeds = true;
+  return jobs;
+}
+
 std::vector<RunResult> run_jobs(const std::vector<scenario::Scenario>& scenarios, const std::vector<Job>& jobs,
                                 unsigned threads, const ProgressFn& progress) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
@@ -42,7 +50,8 @@ std::vector<RunResult> run_jobs(const std::vector<scenario::Scenario>& scenarios
       if (j >= jobs.size()) return;
       try {
         const Job& job = jobs[j];
-        results[j] = run_one(scenarios.at(job.scenario), job.run, job.seed, job.options);
+        results[j] = job.own_seeds ? run_own_seeds(scenarios.at(job.scenario), job.run, job.options)
+                                   : run_one(scenarios.at(job.scenario), job.run, job.seed, job.options);
       } catch (...) {
         errors[j] = std::current_exception();
       }

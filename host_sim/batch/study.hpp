@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "batch/run.hpp"
@@ -18,11 +19,16 @@ struct Job {
   std::size_t run{0};        ///< run number within the scenario
   std::uint64_t seed{0};
   RunOptions options{};
+  bool own_seeds{false};     ///< the scenario's own seeds offset by `run` (seed unused)
 };
 
 /// Jobs for `runs` runs of every scenario, seeds seed0 + r (r = 0..runs-1), in the
 /// order scenario-major, run-minor.
 std::vector<Job> make_jobs(std::size_t scenarios, std::size_t runs, std::uint64_t seed0, const RunOptions& opt);
+/// The same; without seed0, every run uses its scenario's own seeds offset by the run
+/// number (run 0 = the scenario as formation-demo flies it).
+std::vector<Job> make_jobs(std::size_t scenarios, std::size_t runs, std::optional<std::uint64_t> seed0,
+                           const RunOptions& opt);
 
 /// Called from the pool's threads after each finished job (done count, total).
 using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;

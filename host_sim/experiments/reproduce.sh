@@ -28,20 +28,20 @@ T="--threads $THREADS --trace-dir $OUT/traces"
 $B "$E/table1-case1.toml" "$E/table1-case2.toml" "$E/table1-case3.toml" "$E/table1-case4.toml" \
   $T --trace-runs 0 --out "$OUT/table1.jsonl"
 # Monte Carlo studies: 100 runs (seeds 1..100), up to 1000 TU, stop 10 TU after entering the band.
-$B "$E/luenberger-case4.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/luenberger.jsonl"
-$B "$E/passive-k5-case4.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/passive-k5.jsonl"
-$B "$E/passive-k50-case4.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/passive-k50.jsonl"
-$B "$E/rate-free.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/rate-free.jsonl"
+$B "$E/luenberger-case4.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/luenberger.jsonl"
+$B "$E/passive-k5-case4.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/passive-k5.jsonl"
+$B "$E/passive-k50-case4.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/passive-k50.jsonl"
+$B "$E/rate-free.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 $T --trace-runs 0 --out "$OUT/rate-free.jsonl"
 # The settle rule does not change the results: the Luenberger study again, 100 TU, no early stop.
-$B "$E/luenberger-case4.toml" --runs 100 --max-duration 100 --threads "$THREADS" --out "$OUT/luenberger-nosettle.jsonl"
+$B "$E/luenberger-case4.toml" --runs 100 --seed 1 --max-duration 100 --threads "$THREADS" --out "$OUT/luenberger-nosettle.jsonl"
 # Ablations of the Luenberger analysis.
 for a in obs1x obs2x obs5x nolimits; do
-  $B "$E/ablation-luenberger-$a.toml" --runs 100 --max-duration 1000 --settle 10 $T --trace-runs 0 \
+  $B "$E/ablation-luenberger-$a.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 $T --trace-runs 0 \
     --out "$OUT/ablation-$a.jsonl"
 done
 # The rate-free study's perturbation for the estimators (like-for-like tolerance).
 for c in compare-luenberger-var05 compare-passive-k50-var05; do
-  $B "$E/$c.toml" --runs 100 --max-duration 1000 --settle 10 --threads "$THREADS" --out "$OUT/$c.jsonl"
+  $B "$E/$c.toml" --runs 100 --seed 1 --max-duration 1000 --settle 10 --threads "$THREADS" --out "$OUT/$c.jsonl"
 done
 # Throughput on one core (docs/performance.md).
 $B "$E/table1-case4.toml" --runs 20 --max-duration 100 --bench > "$OUT/bench.txt"

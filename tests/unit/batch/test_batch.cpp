@@ -184,6 +184,25 @@ TEST(BatchRunner, ResultsDoNotDependOnTheThreadCount) {
   CHECK(batch::to_json(one[0]) != batch::to_json(one[1]));
 }
 
+TEST(BatchRunner, WithoutASeedEveryRunUsesTheScenariosOwnSeeds) {
+  // Run 0 without --seed is the scenario as formation-demo flies it (its own
+  // estimator.init_seed and sensors.seed); run r adds r to both.
+  scenario::Scenario s = scenario::load_file(experiment("luenberger-case4"));
+  s.estimator.init_seed = 4;
+  s.sensors.seed = 4;
+  batch::RunOptions opt;
+  opt.max_duration = 3;
+  const std::vector<scenario::Scenario> sc{s};
+  const auto res = batch::run_jobs(sc, batch::make_jobs(1, 2, std::optional<std::uint64_t>{}, opt), 1);
+  LONGS_EQUAL(4, res[0].seed);
+  LONGS_EQUAL(5, res[1].seed);
+  STRCMP_EQUAL(batch::to_json(batch::run_one(s, 0, 4, opt)).c_str(), batch::to_json(res[0]).c_str());
+  STRCMP_EQUAL(batch::to_json(batch::run_one(s, 1, 5, opt)).c_str(), batch::to_json(res[1]).c_str());
+  // An explicit seed replaces them (seed 1 is a different run from the scenario's 4).
+  const auto seeded = batch::run_jobs(sc, batch::make_jobs(1, 1, std::optional<std::uint64_t>{1}, opt), 1);
+  CHECK(batch::to_json(seeded[0]) != batch::to_json(res[0]));
+}
+
 TEST(BatchRunner, EveryCommandArrivesInLockstep) {
   const scenario::Scenario s = scenario::load_file(experiment("table1-case4"));
   const batch::RunResult r = batch::run_one(s, 0, 1, batch::RunOptions{});
