@@ -77,6 +77,29 @@ std::uint32_t reference_check(const scenario::Scenario& s, proto::DevScale scale
   return proto::reference_check(d);
 }
 
+proto::DevScale deviation_scale(const scenario::Scenario& s) {
+  // The velocity field must carry what the scenario's vehicles publish: the formation's
+  // own deviations (within +-2 units/TU in every shipped scenario) plus the initial
+  // rate-estimate error the estimator perturbation gives, up to 4.5 sigma (a 100-run
+  // study draws 1000 of them: P(any beyond) ~ 0.7 %). Passive filter: the rate error is
+  // c1 (tau / k) dphi ~ tau^2 / k dphi; Luenberger: the perturbation is the rate error.
+  double sigma = 0;
+  if (s.estimator.init_variance > 0) {
+    const double sd = std::sqrt(s.estimator.init_variance);
+    switch (s.estimator.type) {
+      case scenario::EstimatorType::passive: sigma = s.estimator.tau * s.estimator.tau / s.estimator.k * sd; break;
+      case scenario::EstimatorType::luenberger: sigma = sd; break;
+      case scenario::EstimatorType::measured: break;
+    }
+  }
+  if (sigma == 0) return proto::DevScale::nondimensional();  // 2^-14, 2^-13: +-1, +-2
+  const double range = 2.0 + 4.5 * sigma;  // units/TU
+  // The 15-bit field holds +-(2^14 - 1) 2^-f: f = 13 gives +-2.
+  int f = 13;
+  while (f > 0 && std::ldexp(16383.0, -f) < range) --f;
+  return *proto::DevScale::make(14, f);
+}
+
 fc::ControllerInit controller_init(const scenario::Scenario& s, int id, const fc::ControllerConfig& c) {
   const scenario::Vehicle& v = find(s, id);
   const scenario::Vec2d dp = scenario::estimator_perturbation(s, id);
@@ -109,7 +132,7 @@ fnode::NodeConfig make_node_config(const scenario::Scenario& s, int id, const No
   n.init = controller_init(s, id, n.controller);
   n.reference = reference_config(s);
   n.t0_tick = 0;
-  n.scale = proto::DevScale::nondimensional();
+  n.scale = deviation_scale(s);
   n.ref_check = reference_check(s, n.scale);
   n.check_reference = timing.check_reference;
   n.lead_timeout_ticks = timing.lead_timeout_ticks;

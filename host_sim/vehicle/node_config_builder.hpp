@@ -43,6 +43,12 @@ fc::ReferenceConfig reference_config(const scenario::Scenario& s);
 
 /// The reference check value every node of scenario `s` agrees on (proto::reference_check
 /// of the scenario's reference, control period and deviation scale).
+/// The STATE_DEV resolution for a scenario: positions at 2^-14 (+-1 unit); velocities at
+/// 2^-13 (+-2 units/TU) unless the estimator's initial perturbation needs a wider field
+/// (passive filter, Luenberger with init_variance), then coarser by powers of two. Every
+/// vehicle of a scenario gets the same scale (it is part of the reference check).
+proto::DevScale deviation_scale(const scenario::Scenario& s);
+
 std::uint32_t reference_check(const scenario::Scenario& s, proto::DevScale scale = proto::DevScale::nondimensional());
 
 /// Estimator initial states of vehicle `id`, relative to its first position sample (as
