@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "batch/lockstep_bus.hpp"
 #include "batch/world_core.hpp"
 #include "batch/fast_convert.hpp"
 #include "fixed/host_convert.hpp"
@@ -28,7 +29,7 @@ namespace {
 // The bus is instantiated for the vehicle count (a delivery visits every port): 6 ports
 // for up to 5 vehicles (the paper's formation), 16 otherwise. The world's port is last.
 template <std::size_t Ports>
-using BusT = hal::fake::FakeBus<Ports, 64, 8 * Ports, 8>;
+using BusT = LockstepBus<Ports, 64, 8 * Ports, 8>;
 
 constexpr std::uint32_t frame_id(proto::Kind k, int node) {
   return (static_cast<std::uint32_t>(k) << proto::node_bits) | static_cast<std::uint32_t>(node);
@@ -70,8 +71,8 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
   const std::size_t n = s.vehicles.size();
 
   sim::WorldCore world(s);
-  auto fbus = std::make_unique<Bus>(seed);
-  auto iobus = std::make_unique<Bus>(seed);
+  auto fbus = std::make_unique<Bus>();
+  auto iobus = std::make_unique<Bus>();
 
   // Storage that the nodes reference must not move: fixed-size vectors built once.
   std::vector<fnode::NodeConfig> cfg(n);

@@ -218,7 +218,7 @@ class FakeBus {
   /// One bus step: deliver every frame due now (sent since the previous step, or
   /// delayed until now), then advance the step counter.
   void step() noexcept {
-    std::array<std::uint16_t, InFlight> due{};
+    std::array<std::uint16_t, InFlight> due;  // filled below (no zeroing per step)
     std::size_t n_due = 0;
     for (std::size_t i = 0; i < n_flight_; ++i) {
       if (flight_[i].due <= now_) due[n_due++] = static_cast<std::uint16_t>(i);
@@ -243,15 +243,16 @@ class FakeBus {
         due[j] = v;
       }
     }
-    // Copy the due entries out before delivering: delay faults add entries to flight_.
-    std::array<Entry, InFlight> batch{};
-    for (std::size_t i = 0; i < n_due; ++i) batch[i] = flight_[due[i]];
+    // Copy the due entries out before delivering (delay faults add entries to flight_),
+    // into a member buffer: a local array of InFlight entries was a 1.5 KB zeroing per
+    // step. Then keep the rest in order, then deliver.
+    for (std::size_t i = 0; i < n_due; ++i) batch_[i] = flight_[due[i]];
     std::size_t w = 0;
     for (std::size_t i = 0; i < n_flight_; ++i) {
       if (flight_[i].due > now_) flight_[w++] = flight_[i];
     }
     n_flight_ = w;
-    for (std::size_t i = 0; i < n_due; ++i) dispatch(batch[i]);
+    for (std::size_t i = 0; i < n_due; ++i) dispatch(batch_[i]);
     ++now_;
   }
 
@@ -344,6 +345,7 @@ class FakeBus {
 
   std::array<Port, Ports> ports_{};
   std::array<Entry, InFlight> flight_{};
+  std::array<Entry, InFlight> batch_{};  // step()'s scratch
   std::size_t n_flight_{0};
   std::uint64_t now_{0};
   std::uint32_t seq_{0};
