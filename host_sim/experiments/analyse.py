@@ -154,7 +154,7 @@ def ablation_table(results):
     L = ["| Luenberger variant | observer poles | converged ≤ 20 TU | mean convergence (TU) | max (TU) | ω sign changes / run | spacing sign changes / run | largest \\|ω\\| (deg/TU) |",
          "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = [("ablation-obs1x", "1 x (−1.5, −1.5)"), ("ablation-obs2x", "2 x (−3, −3)"), ("ablation-obs5x", "5 x (−7.5, −7.5)"),
-            ("luenberger", "10 x (−15, −15), the experiment"), ("ablation-nolimits", "10 x, limits not enforced")]
+            ("luenberger", "10 x (−15, −15), the experiment"), ("ablation-nolimits", "10 x, limits at the wire's range (8 rad/TU)")]
     for name, label in rows:
         s = stats(load(results, name))
         L.append(f"| {name} | {label} | {s['fast']}/{s['n']} | {fmt(s['mean_fast'])} | {fmt(s['max_conv'])} | "

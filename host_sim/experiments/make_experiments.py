@@ -163,8 +163,10 @@ def main():
         p = -LAMBDA * factor
         write(f"ablation-luenberger-obs{factor}x", f"Ablation: Luenberger observer poles {factor} x the closed-loop pole",
               lf_law(4), luenberger(0.10, (p, p)), 1000.0)
-    write("ablation-luenberger-nolimits", "Ablation: Luenberger observer, limits not enforced (checked only)",
-          lf_law(4), luenberger(0.10), 1000.0, limits=(1000.0, 100000.0))
+    # "No limits": a_max 1000 and the turn rate at the ACTUATOR frame's range (8 rad/TU =
+    # 458 deg/TU; the frame carries omega at 2^-24 since protocol version 2).
+    write("ablation-luenberger-nolimits", "Ablation: Luenberger observer, limits at the wire's range (a_max 1000, omega 8 rad/TU)",
+          lf_law(4), luenberger(0.10), 1000.0, limits=(1000.0, 458.0))
     # The rate-free study's larger perturbation (variance 0.50) for the two estimators, to
     # compare tolerance of initial errors like for like.
     write("compare-luenberger-var05", "Comparison: case 4, Luenberger, initial rate estimates N(0, 0.50)",
