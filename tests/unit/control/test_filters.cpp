@@ -13,57 +13,73 @@
 #include <CppUTest/TestHarness.h>
 
 namespace {
-double pos_rel(fx::Pos a, fx::Pos b) { return std::ldexp(static_cast<double>(a.raw - b.raw), -32); }
+/// A 64-bit state with 32 fraction bits (the filters' internal resolution) as double.
+double q32(std::int64_t raw) { return std::ldexp(static_cast<double>(raw), -32); }
 }  // namespace
 
 TEST_GROUP(Filters){};
 
-// Passive filter, step in position at t = 0 from z = 0: the continuous z' = tau (x - z)
-// gives z(t) = 1 - exp(-tau t); the discrete z_k = 1 - (1 - alpha)^k equals it at the
+// Passive filter, step in position at t = 0 from z = 0 (slot at rest, d = 1 from the
+// first sample, zeta = z - S): the continuous z' = tau (x - z) gives
+// z(t) = 1 - exp(-tau t); the discrete z_k = 1 - (1 - alpha)^k equals it at the
 // samples. Deviation: alpha is quantised to 2^-31, so |(1-alpha')^k - (1-alpha)^k| <=
-// k 2^-31 (1-alpha)^(k-1) <= k 2^-31, plus the accumulated z rounding 2^-33 / alpha.
+// k 2^-31 (1-alpha)^(k-1) <= k 2^-31; the z update narrows d - zeta to Q20 (2^-21,
+// times alpha) and rounds the product (2^-33), contracted by (1 - alpha): accumulated
+// <= 2^-21 + 2^-33 / alpha.
 TEST(Filters, PassiveStepIsTheSampledExponential) {
   for (double tau : {0.5, 5.0, 20.0, 80.0}) {
     const double dt = 0.01;
     const fc::PassiveCoef c = design::passive_coef(tau, dt);
     fc::PassiveFilter f;
-    const fx::Pos base = fx::host::to_pos(1e6);
-    f.reset(base);
-    const fx::Pos one = base.plus(fx::host::to_pos(1.0));
+    f.reset(fx::Dist{});
+    const fx::Dist one = fx::host::to_q<16>(1.0);
     for (int k = 1; k <= 1000; ++k) {
-      (void)f.step(c, one, fx::Accel{});
+      (void)f.step(c, one, 0, fx::Accel{});
       const double want = -std::expm1(-tau * k * dt);
-      const double tol = k * std::ldexp(1.0, -31) + std::ldexp(1.0, -33) / fx::host::to_double(c.alpha) + 1e-15;
-      DOUBLES_EQUAL(want, pos_rel(f.state(), base), tol);
+      const double tol = k * std::ldexp(1.0, -31) + std::ldexp(1.0, -21) +
+                         std::ldexp(1.0, -33) / fx::host::to_double(c.alpha) + 1e-15;
+      DOUBLES_EQUAL(want, q32(f.state_q32()), tol);
     }
   }
 }
 
-// Passive filter on a ramp x = v t (from the discrete steady state, see below) and on
-// x = a t^2 / 2: the continuous Eq. (22) estimate is exact at steady state, and so is
-// the discrete one with c1, c2 of docs/control.md. Bound: c1 rounding 2^-21 |r|, c2
-// rounding 2^-25 |a|, z rounding c1 2^-33 / alpha, narrowing 2^-17; plus the
-// transient from starting z at the *continuous* steady state z = x - v/tau + a/tau^2
-// (one-sided difference of order dt), which decays as (1 - alpha)^k: checked after
-// 60 / (tau dt) samples, where it is < 1e-20.
+// Passive filter on a ramp x = x0 + v0 t and a parabola x = x0 + v0 t + a t^2 / 2 (the
+// vehicle) seen against a moving slot S = s0 + vs t + a t^2 / 2 (same acceleration a,
+// the a_r input): the continuous Eq. (22) estimate is exact at steady state, and so is
+// the discrete one with c1, c2 of docs/control.md; the filter returns the absolute rate
+// v0 + a t. At 128 Hz with dyadic x0, s0, v0, vs, a every sample of S (Q32) and of the
+// deviation d = x - S (Q16) is exact, so only the filter's own numerics count here (the
+// controller's Q16 rounding of d is bounded in test_controller.cpp). Bound: c1 rounding
+// 2^-21 |r| (r = v / c1), c2 rounding 2^-25 |a|, the zeta error c1 (2^-21 + 2^-33 /
+// alpha), the Q20 narrowing of r c1 2^-21, the final 2^-17; plus the transient from
+// starting z at the *continuous* steady state z = x - v/tau + a/tau^2 (one-sided
+// difference of order dt), which decays as (1 - alpha)^k: checked after 60 / (tau dt)
+// samples, where it is < 1e-20.
 TEST(Filters, PassiveRateExactForRampAndParabola) {
   for (double tau : {2.0, 20.0}) {
     for (double a : {0.0, 1.0, -3.0}) {
-      const double dt = 0.01, v0 = 0.5;
+      const double dt = 1.0 / 128, v0 = 0.5, vs = 0.25, x0 = 1e5 + 0.5, s0 = 1e5;
       const fc::PassiveCoef c = design::passive_coef(tau, dt);
       fc::PassiveFilter f;
-      const double x0 = 1e5;
-      f.reset(fx::host::to_pos(x0 - v0 / tau + a / (tau * tau)));
+      auto slot = [&](double t) { return fx::host::to_pos(s0 + vs * t + a * t * t / 2); };
+      // zeta before the first sample, relative to the slot at t = 0 (the first step passes 0)
+      f.reset(fx::host::to_q<16>(x0 - s0 - v0 / tau + a / (tau * tau)));
       const double c1 = fx::host::to_double(c.c1), al = fx::host::to_double(c.alpha);
       const int settle = static_cast<int>(60 / (tau * dt));
+      fx::Pos S_prev = slot(0);
       for (int k = 0; k < settle + 200; ++k) {
         const double t = k * dt;
-        const double x = x0 + v0 * t + a * t * t / 2;
-        const fx::Vel vh = f.step(c, fx::host::to_pos(x), fx::host::to_q<16>(a));
+        const fx::Pos S = slot(t);
+        const fx::Pos x = fx::host::to_pos(x0 + v0 * t + a * t * t / 2);
+        const fx::Dist d = fx::delta<16>(x, S);
+        CHECK(S.plus(d) == x);  // exact by construction (see above)
+        const fx::Vel vh = f.step(c, d, S.raw - S_prev.raw, fx::host::to_q<16>(a));
+        S_prev = S;
         if (k < settle) continue;
         const double v = v0 + a * t, r = v / c1;
         const double tol = std::ldexp(1.0, -21) * std::fabs(r) + std::ldexp(1.0, -25) * std::fabs(a) +
-                           c1 * std::ldexp(1.0, -33) / al + std::ldexp(1.0, -17) + c1 * std::ldexp(1.0, -32);
+                           c1 * (std::ldexp(1.0, -21) + std::ldexp(1.0, -33) / al) + c1 * std::ldexp(1.0, -21) +
+                           std::ldexp(1.0, -17);
         DOUBLES_EQUAL(v, fx::host::to_double(vh), tol);
       }
     }
@@ -84,26 +100,27 @@ TEST(Filters, PassiveDiscreteSteadyStateTendsToEq21) {
   CHECK(prev < 0.01);
 }
 
-// Rate-free beta filter, constant eps: the exact ZOH discretisation reproduces the
-// continuous beta(t) = (k1/tau1) eps (1 - exp(-tau1 t)) at the samples. Deviation: fb
-// and gb quantised to 2^-31 and 2^-25 (relative to the 2^-24 format), propagated as a
-// geometric sum: |dbeta| <= (|beta|max 2^-31 + |eps| 2^-25 + 2^-32) / (1 - fb).
+// Rate-free beta filter, constant eps (dx = -eps): the exact ZOH discretisation
+// reproduces the continuous beta(t) = (k1/tau1) eps (1 - exp(-tau1 t)) at the samples.
+// Deviation: fb and gb quantised to 2^-31 and 2^-25 (relative to the 2^-24 format),
+// two products rounded to 2^-33 per step, and beta narrowed to Q20 (2^-21) in the
+// (1 - fb) beta term, all propagated as a geometric sum:
+//   |dbeta| <= (|beta|max 2^-31 + |eps| 2^-25 + 2^-32) / (1 - fb) + 2^-21.
 TEST(Filters, RateFreeBetaStepIsExact) {
   for (double tau1 : {0.5, 4.5, 30.0}) {
     const double dt = 0.01, k1 = 2.4, eps = 0.3;
     const fc::RateFreeCoef c = design::rate_free_coef({tau1, k1, 0.7}, dt);
     fc::RateFreeLaw law;
     law.reset(fx::Q<16>{});
-    const fx::Pos base = fx::host::to_pos(5e5);
-    const fc::RefAxisSample ref{base.plus(fx::host::to_q<16>(eps)), fx::Vel{}, fx::Accel{}};
+    const fx::Dist dx = -fx::host::to_q<16>(eps);  // eps = x_r - x - D = -dx
     const double fb = fx::host::to_double(c.fb);
     const double bmax = k1 / tau1 * eps;
     const double tol = (bmax * std::ldexp(1.0, -31) + eps * std::ldexp(1.0, -25) + std::ldexp(1.0, -32)) / (1 - fb) +
-                       std::ldexp(1.0, -17) * k1 / tau1;  // eps itself is a Q16 value
+                       std::ldexp(1.0, -21) + std::ldexp(1.0, -17) * k1 / tau1;  // eps itself is a Q16 value
     for (int k = 1; k <= 2000; ++k) {
-      (void)law.step(c, fx::Dist{}, ref, base);
+      (void)law.step(c, dx, fx::Accel{});
       const double want = bmax * -std::expm1(-tau1 * k * dt);
-      DOUBLES_EQUAL(want, std::ldexp(static_cast<double>(law.beta().raw), -32), tol);
+      DOUBLES_EQUAL(want, q32(law.beta_q32()), tol);
     }
   }
 }
@@ -125,11 +142,12 @@ TEST(Filters, LuenbergerErrorPolesAreExpLambdaDt) {
     double M[2][2];
     for (int j = 0; j < 2; ++j) {
       fc::LuenbergerObserver o;
-      // error e = x - x_hat with y = 0: x_hat = -e_p, v_hat = -e_v
-      o.reset(fx::host::to_pos(j == 0 ? -h : 0.0), fx::host::to_q<16>(j == 1 ? -h : 0.0));
-      o.update(c, fx::Pos{}, fx::Accel{});
-      M[0][j] = -fx::host::to_double(o.position()) / h;
-      M[1][j] = -std::ldexp(static_cast<double>(o.rate_hi().raw), -32) / h;
+      // error e = d - d_hat with d = 0: d_hat = -e_p, dv_hat = -e_v (unit perturbations
+      // are exact in Q16 and Q20, so only the product roundings count)
+      o.reset(fx::host::to_q<16>(j == 0 ? -h : 0.0), fx::host::to_q<16>(j == 1 ? -h : 0.0));
+      o.update(c, fx::Dist{}, fx::Accel{});
+      M[0][j] = -q32(o.deviation_q32()) / h;
+      M[1][j] = -q32(o.rate_q32()) / h;
     }
     const double tr = M[0][0] + M[1][1], det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
     const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr - 4 * det, 0));
@@ -146,29 +164,43 @@ TEST(Filters, LuenbergerErrorPolesAreExpLambdaDt) {
 }
 
 // Luenberger with an initial rate error on an exactly known double integrator with
-// constant input: the estimate error obeys e+ = M e + r (M = [[1 - l1, dt], [-l2, 1]],
-// r the roundings: 3 * 2^-33 in the update plus (l1 + l2) 2^-33 from sampling y), so
-// after N steps |e_v| <= ||M^N|| 0.3 + sum_j ||M^j|| (3 + l1 + l2) 2^-33 + 2^-17.
+// constant input a (x = 0.5 t + a t^2 / 2), seen against a moving slot with another
+// acceleration (S = 0.25 + 2 t - 0.25 t^2): the observer gets d = x - S rounded to Q16
+// (as the controller forms it) and u - a_r. The estimate error obeys e+ = M e + r,
+// M = [[1 - l1, dt], [-l2, 1]], with per-step terms
+//   r_p = 2 2^-33 (products) + h 2^-17 (rate narrowed for h v) + l1 (2^-21 + 2^-17)
+//         (innovation narrowing, Q16 sampling of d) + |h - dt| |e_v|max + |g - dt^2/2| |a - a_r|
+//   r_v = 2 2^-33 + l2 (2^-21 + 2^-17) + |h - dt| |a - a_r|
+// (the last terms: h, g are dt, dt^2/2 quantised to Q30), so after N steps
+// |e_v| <= (|M^N| |e_0|)_v + (sum_j |M^j| r)_v + 2^-17.
 TEST(Filters, LuenbergerConvergesOnKnownInput) {
-  const double dt = 0.01, a = 1.0;
+  const double dt = 0.01, a = 1.0, ar = -0.5, vs = 2.0, s0 = 0.25;
   const fc::LuenbergerCoef c = design::luenberger_coef({std::complex<double>(-20, 0), std::complex<double>(-25, 0)}, dt);
   const double l1 = fx::host::to_double(c.l1), l2 = fx::host::to_double(c.l2);
-  fc::LuenbergerObserver o;
-  o.reset(fx::host::to_pos(0), fx::host::to_q<16>(0.5 + 0.3));  // rate error 0.3
+  const double h = fx::host::to_double(c.h), g = fx::host::to_double(c.g);
   const int N = 300;
-  double P[2][2] = {{1, 0}, {0, 1}}, sum = 0;
-  auto norm = [&] { return std::max(std::fabs(P[0][0]) + std::fabs(P[0][1]), std::fabs(P[1][0]) + std::fabs(P[1][1])); };
+  const double ev_max = std::fabs(0.5 - vs) + std::fabs(a - ar) * N * dt;  // |v - v_r| over the run
+  const double r_p = 2 * std::ldexp(1.0, -33) + h * std::ldexp(1.0, -17) + l1 * (std::ldexp(1.0, -21) + std::ldexp(1.0, -17)) +
+                     std::fabs(h - dt) * ev_max + std::fabs(g - dt * dt / 2) * std::fabs(a - ar);
+  const double r_v = 2 * std::ldexp(1.0, -33) + l2 * (std::ldexp(1.0, -21) + std::ldexp(1.0, -17)) + std::fabs(h - dt) * std::fabs(a - ar);
+  fc::LuenbergerObserver o;
+  // deviation at t = 0: x - S = -0.25; rate deviation 0.5 - vs, plus an error of 0.3
+  o.reset(fx::host::to_q<16>(-s0), fx::host::to_q<16>(0.5 - vs + 0.3));
+  double P[2][2] = {{1, 0}, {0, 1}}, sum_v = 0;
   for (int k = 0; k < N; ++k) {
-    sum += norm();
+    sum_v += std::fabs(P[1][0]) * r_p + std::fabs(P[1][1]) * r_v;
     const double M[2][2] = {{1 - l1, dt}, {-l2, 1}};
     const double Q[2][2] = {{M[0][0] * P[0][0] + M[0][1] * P[1][0], M[0][0] * P[0][1] + M[0][1] * P[1][1]},
                             {M[1][0] * P[0][0] + M[1][1] * P[1][0], M[1][0] * P[0][1] + M[1][1] * P[1][1]}};
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j) P[i][j] = Q[i][j];
     const double t = k * dt;
-    o.update(c, fx::host::to_pos(0.5 * t + a * t * t / 2), fx::host::to_q<16>(a));
+    const fx::Pos x = fx::host::to_pos(0.5 * t + a * t * t / 2), S = fx::host::to_pos(s0 + vs * t + ar * t * t / 2);
+    o.update(c, fx::delta<16>(x, S), fx::host::to_q<16>(a) - fx::host::to_q<16>(ar));
   }
-  const double tol = norm() * 0.3 + sum * (3 + l1 + l2) * std::ldexp(1.0, -33) + std::ldexp(1.0, -17);
+  // |e_v(0)| <= 0.3 + 2^-17 (the start value is rounded to Q16), e_p(0) = 0 (0.25 exact)
+  const double tol = std::fabs(P[1][1]) * (0.3 + std::ldexp(1.0, -17)) + sum_v + std::ldexp(1.0, -17);
   std::printf("\n  Luenberger after %d steps: |e_v| bound %.3g", N, tol);
-  DOUBLES_EQUAL(0.5 + a * N * dt, fx::host::to_double(o.rate()), tol);
+  const double t = N * dt;
+  DOUBLES_EQUAL((0.5 + a * t) - (vs + ar * t), fx::host::to_double(o.rate()), tol);
 }

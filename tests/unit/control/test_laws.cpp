@@ -25,6 +25,7 @@ using ld = long double;
 const ld kQ16 = std::ldexp(1.0L, -16);  // LSB of Q15.16
 const ld kHalf16 = std::ldexp(1.0L, -17);
 const ld kHalf32 = std::ldexp(1.0L, -33);
+const ld kHalfRate = std::ldexp(1.0L, -(fx::Rate::frac_bits + 1));  // half an LSB of the turn rate
 
 template <int F>
 ld val(fx::Q<F> q) {
@@ -48,50 +49,163 @@ fx::Q<F> rq(std::mt19937_64& rng, double lo, double hi) {
 
 TEST_GROUP(Laws){};
 
-// Eq. (8). Oracle: the same sum in long double from exact position differences, with
-// each position error and the result clamped to Q15.16 like the fixed code.
-// Fixed code: each of the two position errors rounded once (<= 2^-17), products and
-// sum exact, one final rounding (<= 2^-17): |du| <= 2^-17 (1 + |kp| + |cp|).
+// Eq. (8) in deviation form. The inputs are built the way the controller builds them:
+// absolute positions far out (up to 1.5e7 units), the slots S = x_r - D and
+// S_lead = x_r - D_lead (D_lead = D - d) in fx::Pos, and each deviation narrowed once
+// to Q15.16 (fx::delta). Oracle: the paper's absolute form
+//   u = kp (x_lead - x - d) + kv (v_lead - v) + cp (x_r - x - D) + cv (v_r - v) + a_r
+// in long double from the exact absolute differences (for saturating samples, where a
+// deviation itself is clamped to Q15.16 by fx::delta, the same expression of the
+// clamped exact deviations: x_lead - x - d = dL - dx, x_r - x - D = -dx).
+// Fixed code: dx and dL each rounded once (<= 2^-17); they enter with the
+// coefficients -(kp + cp) and kp; the products and the sum are exact; one final
+// rounding (<= 2^-17): |du| <= 2^-17 (1 + |kp| + |kp + cp|). (The old absolute law
+// rounded x_lead - x - d once; in deviations the lead's error is the difference of two
+// separately rounded deviations, hence |kp| + |kp + cp| instead of |kp| + |cp|.)
 TEST(Laws, LeaderFollowerMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.LeaderFollowerMatchesOracle"));
   std::uniform_real_distribution<double> far(-1.5e7, 1.5e7);
+  int saturating = 0;
   for (int i = 0; i < 20000; ++i) {
     const fc::LfGains g{rq<16>(rng, 0, 60), rq<16>(rng, 0, 60), rq<16>(rng, 0, 60), rq<16>(rng, 0, 60)};
+    CHECK(fc::LfCoef::valid(g));
     const fc::LeaderFollowerLaw law(g);
-    // huge absolute positions (up to 1.5e7 units out), small relative errors
+    // huge absolute positions, small relative errors
     const fx::Pos base = fx::host::to_pos(far(rng));
-    const double spread = (i % 10 == 0) ? 40000.0 : 2.0;  // some saturating errors
-    fc::RefAxisSample ref{pos_near(rng, base, spread), rq<16>(rng, -200, 200), rq<16>(rng, -5, 5)};
-    const fc::AxisState self{pos_near(rng, base, spread), rq<16>(rng, -200, 200)};
-    const fc::AxisState lead{pos_near(rng, base, spread), rq<16>(rng, -200, 200)};
+    const double spread = (i % 10 == 0) ? 40000.0 : 2.0;  // some saturating deviations
+    const fx::Pos xr = pos_near(rng, base, spread), x = pos_near(rng, base, spread), xl = pos_near(rng, base, spread);
+    const fx::Vel vr = rq<16>(rng, -200, 200), v = rq<16>(rng, -200, 200), vl = rq<16>(rng, -200, 200);
+    const fx::Accel ar = rq<16>(rng, -5, 5);
     const fx::Dist D = rq<16>(rng, -1, 1), d = rq<16>(rng, -1, 1);
-    const fx::Accel u = law.step(ref, D, d, self, lead);
+    const fx::Pos S = xr.plus(-D), S_lead = xr.plus(-(D - d));
+    const fc::AxisDev self{fx::delta<16>(x, S), v - vr};
+    const fc::AxisDev lead{fx::delta<16>(xl, S_lead), vl - vr};
+    const fx::Accel u = law.step(ar, self, lead);
 
-    const ld e_lead = clamp16(diff(lead.p, self.p) - val(d));
-    const ld e_ref = clamp16(diff(ref.p, self.p) - val(D));
-    const ld ev_lead = clamp16(val(lead.v) - val(self.v)), ev_ref = clamp16(val(ref.v) - val(self.v));
-    const ld want = clamp16(val(g.kp) * e_lead + val(g.kv) * ev_lead + val(g.cp) * e_ref + val(g.cv) * ev_ref + val(ref.a));
-    const ld tol = kHalf16 * (1 + val(g.kp) + val(g.cp)) + 1e-12L;
+    const ld dx = diff(x, S), dl = diff(xl, S_lead);
+    ld e_lead = 0, e_ref = 0;
+    if (std::fabs(dx) < 32767 && std::fabs(dl) < 32767) {
+      e_lead = diff(xl, x) - val(d);
+      e_ref = diff(xr, x) - val(D);
+    } else {
+      ++saturating;
+      e_lead = clamp16(dl) - clamp16(dx);
+      e_ref = -clamp16(dx);
+    }
+    const ld ev_lead = val(vl) - val(v), ev_ref = val(vr) - val(v);
+    const ld want = clamp16(val(g.kp) * e_lead + val(g.kv) * ev_lead + val(g.cp) * e_ref + val(g.cv) * ev_ref + val(ar));
+    const ld tol = kHalf16 * (1 + val(g.kp) + (val(g.kp) + val(g.cp))) + 1e-12L;
     DOUBLES_EQUAL(static_cast<double>(want), static_cast<double>(val(u)), static_cast<double>(tol));
+  }
+  CHECK(saturating > 500);  // the saturating branch was exercised
+}
+
+// The deviations keep full resolution however far out the formation is: 1.12e7 units
+// (24 h at 130 m/s), errors of a few LSB, exact.
+TEST(Laws, LeaderFollowerKeepsResolutionFarOut) {
+  const fc::LfGains g{fx::Gain::one(), fx::Gain::zero(), fx::Gain::zero(), fx::Gain::zero()};
+  const fc::LeaderFollowerLaw law(g);
+  const fx::Pos far = fx::host::to_pos(130.0 * 86400.0);  // x_r, D = 0
+  const fx::Pos self_x = far, lead_x = far.plus(fx::Dist::from_raw(3));
+  const fc::AxisDev self{fx::delta<16>(self_x, far), fx::Vel{}};
+  // d = 0: the lead's slot is the own slot; d = 5 LSB: the lead's slot is 5 LSB ahead
+  CHECK_EQUAL(3, law.step(fx::Accel{}, self, fc::AxisDev{fx::delta<16>(lead_x, far), fx::Vel{}}).raw);
+  const fx::Pos lead_slot = far.plus(fx::Dist::from_raw(5));
+  CHECK_EQUAL(3 - 5, law.step(fx::Accel{}, self, fc::AxisDev{fx::delta<16>(lead_x, lead_slot), fx::Vel{}}).raw);
+}
+
+namespace {
+// GCC's 128-bit integer: the exact oracle of the law's 64-bit sum (host only).
+__extension__ typedef __int128 i128;
+
+/// sat32(round_half_up(sum / 2^16)) of the law's sum in exact arithmetic.
+std::int32_t lf_exact(const fc::LfGains& g, fx::Accel ar, fc::AxisDev self, fc::AxisDev lead) {
+  const i128 kp = g.kp.raw, kv = g.kv.raw, cp = g.cp.raw, cv = g.cv.raw;
+  const i128 sum = static_cast<i128>(ar.raw) * 65536 + kp * lead.p.raw + kv * lead.v.raw - (kp + cp) * self.p.raw -
+                   (kv + cv) * self.v.raw;
+  const i128 r = (sum + 32768) >> 16;  // floor(sum / 2^16 + 1/2): arithmetic shift floors
+  return r > INT32_MAX ? INT32_MAX : (r < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(r));
+}
+}  // namespace
+
+// The law's no-overflow claim at its corners: every gain and both sums at the +-2^12
+// bound of LfCoef::valid (and just inside it), every input at the int32 extremes; the
+// result must be the exact sum rounded half up and saturated, bit for bit (an int64
+// overflow inside the law would show as a wrong sign or value here).
+TEST(Laws, LeaderFollowerSaturationCorners) {
+  constexpr std::int32_t B = fc::LfCoef::max_raw;  // 2^12 in Q16
+  const std::int32_t gains[] = {-B, -B + 1, -1, 0, 1, B - 1, B};
+  const std::int32_t ins[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  long checked = 0, saturated = 0;
+  for (std::int32_t kp : gains)
+    for (std::int32_t kv : gains)
+      for (std::int32_t cp : gains)
+        for (std::int32_t cv : gains) {
+          const fc::LfGains g{fx::Gain::from_raw(kp), fx::Gain::from_raw(kv), fx::Gain::from_raw(cp),
+                              fx::Gain::from_raw(cv)};
+          const std::int64_t nk = -(std::int64_t{kp} + cp), nc = -(std::int64_t{kv} + cv);
+          const bool in = nk >= -B && nk <= B && nc >= -B && nc <= B;
+          CHECK_EQUAL(in, fc::LfCoef::valid(g));
+          if (!in) continue;
+          const fc::LeaderFollowerLaw law(g);
+          for (std::int32_t a : ins)
+            for (std::int32_t p : ins)
+              for (std::int32_t v : ins)
+                for (std::int32_t lp : {INT32_MIN, 0, INT32_MAX})
+                  for (std::int32_t lv : {INT32_MIN, -1, INT32_MAX}) {
+                    const fc::AxisDev self{fx::Dist::from_raw(p), fx::Vel::from_raw(v)};
+                    const fc::AxisDev lead{fx::Dist::from_raw(lp), fx::Vel::from_raw(lv)};
+                    const fx::Accel ar = fx::Accel::from_raw(a);
+                    const std::int32_t want = lf_exact(g, ar, self, lead);
+                    const std::int32_t got = law.step(ar, self, lead).raw;
+                    if (got != want) {
+                      std::printf("\n  LF corner: kp %d kv %d cp %d cv %d a_r %d self (%d, %d) lead (%d, %d): want %d got %d",
+                                  kp, kv, cp, cv, a, p, v, lp, lv, want, got);
+                    }
+                    CHECK_EQUAL(want, got);
+                    ++checked;
+                    saturated += (want == INT32_MAX || want == INT32_MIN) ? 1 : 0;
+                  }
+        }
+  std::printf("\n  LF corners: %ld cases, %ld saturating\n", checked, saturated);
+  CHECK(saturated > 0);
+  // Beyond the bound: rejected, by LfCoef and by the controller's configuration check.
+  CHECK_FALSE(fc::LfCoef::valid(fc::LfGains{fx::Gain::from_raw(B + 1), {}, {}, {}}));
+  CHECK_FALSE(fc::LfCoef::valid(fc::LfGains{{}, {}, {}, fx::Gain::from_raw(-B - 1)}));
+  CHECK_FALSE(fc::LfCoef::valid(fc::LfGains{fx::Gain::from_raw(B), {}, fx::Gain::from_raw(1), {}}));  // kp + cp
+  CHECK_FALSE(fc::LfCoef::valid(fc::LfGains{{}, fx::Gain::from_raw(-B), {}, fx::Gain::from_raw(-1)}));  // kv + cv
+}
+
+// The same exact model over random valid gains and random inputs of every magnitude.
+TEST(Laws, LeaderFollowerEqualsExactSumRandom) {
+  std::mt19937_64 rng(control_test::test_seed("Laws.LeaderFollowerEqualsExactSumRandom"));
+  constexpr std::int32_t B = fc::LfCoef::max_raw;
+  auto r32 = [&] { return static_cast<std::int32_t>(static_cast<std::uint32_t>(rng())) >> (rng() % 32); };
+  auto rg = [&] { return static_cast<std::int32_t>(static_cast<std::int64_t>(rng() % (2u * B + 1u)) - B); };
+  int n = 0;
+  while (n < 200000) {
+    const fc::LfGains g{fx::Gain::from_raw(rg()), fx::Gain::from_raw(rg()), fx::Gain::from_raw(rg()),
+                        fx::Gain::from_raw(rg())};
+    if (!fc::LfCoef::valid(g)) continue;
+    const fc::LeaderFollowerLaw law(g);
+    const fc::AxisDev self{fx::Dist::from_raw(r32()), fx::Vel::from_raw(r32())};
+    const fc::AxisDev lead{fx::Dist::from_raw(r32()), fx::Vel::from_raw(r32())};
+    const fx::Accel ar = fx::Accel::from_raw(r32());
+    CHECK_EQUAL(lf_exact(g, ar, self, lead), law.step(ar, self, lead).raw);
+    ++n;
   }
 }
 
-TEST(Laws, LeaderFollowerKeepsResolutionFarOut) {
-  // 1.12e7 units out (24 h at 130 m/s), errors of a few LSB: exact.
-  const fc::LfGains g{fx::Gain::one(), fx::Gain::zero(), fx::Gain::zero(), fx::Gain::zero()};
-  const fc::LeaderFollowerLaw law(g);
-  const fx::Pos far = fx::host::to_pos(130.0 * 86400.0);
-  const fc::RefAxisSample ref{far, fx::Vel{}, fx::Accel{}};
-  const fc::AxisState self{far, fx::Vel{}};
-  const fc::AxisState lead{far.plus(fx::Dist::from_raw(3)), fx::Vel{}};
-  CHECK_EQUAL(3, law.step(ref, fx::Dist{}, fx::Dist{}, self, lead).raw);
-  CHECK_EQUAL(3 - 5, law.step(ref, fx::Dist{}, fx::Dist::from_raw(5), self, lead).raw);
-}
-
-// Eqs. (24)-(28), exact ZOH beta filter. Oracle: same recurrence in long double with
-// exact eps. The fixed eps is rounded (<= 2^-17); beta gets two roundings of 2^-33 per
-// step, so |dbeta| <= (gb 2^-17 + 2^-32) / (1 - fb) and
-// |du| <= 2^-17 (1 + g_eps) + g_beta |dbeta| + 2^-33.
+// Eqs. (24)-(28) in deviation form (eps = -dx), exact ZOH beta filter. Inputs: absolute
+// x and x_r near a far-out base, the slot S = x_r - D, dx = fx::delta(x, S) (rounded
+// once, <= 2^-17). Oracle: the paper's recurrence in long double with the exact
+// eps = x_r - x - D.
+// Fixed code: beta (Q32) is narrowed to Q20 for its products (e <= 2^-21); the beta
+// update rounds two products to Q32 (2^-33 each) and uses beta - (1 - fb) beta_20,
+// so the beta error obeys db+ = fb db + gb 2^-17 + (1 - fb) 2^-21 + 2^-32:
+//   |dbeta| <= 2^-21 + (gb 2^-17 + 2^-32) / (1 - fb);
+// u = a_r + g_eps eps - g_beta beta_20 (one product rounded to 2^-33) rounded once:
+//   |du| <= 2^-17 (1 + g_eps) + g_beta (|dbeta| + 2^-21) + 2^-33.
 TEST(Laws, RateFreeMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.RateFreeMatchesOracle"));
   for (int trial = 0; trial < 50; ++trial) {
@@ -105,25 +219,34 @@ TEST(Laws, RateFreeMatchesOracle) {
     ld beta = 0;
     const fx::Pos base = fx::host::to_pos(std::uniform_real_distribution<double>(-1e6, 1e6)(rng));
     const fx::Dist D = rq<16>(rng, -1, 1);
-    const ld dbeta = (val(c.gb) * kHalf16 + 2 * kHalf32) / (1 - val(c.fb));
-    const ld tol = kHalf16 * (1 + val(c.g_eps)) + val(c.g_beta) * dbeta + kHalf32 + 1e-12L;
+    const ld dbeta = std::ldexp(1.0L, -21) + (val(c.gb) * kHalf16 + 2 * kHalf32) / (1 - val(c.fb));
+    const ld tol = kHalf16 * (1 + val(c.g_eps)) + val(c.g_beta) * (dbeta + std::ldexp(1.0L, -21)) + kHalf32 + 1e-12L;
     for (int k = 0; k < 500; ++k) {
-      const fc::RefAxisSample ref{pos_near(rng, base, 3), fx::Vel{}, rq<16>(rng, -2, 2)};
+      const fx::Pos xr = pos_near(rng, base, 3);
+      const fx::Accel ar = rq<16>(rng, -2, 2);
       const fx::Pos x = pos_near(rng, base, 3);
-      const fx::Accel u = law.step(c, D, ref, x);
-      const ld eps = diff(ref.p, x) - val(D);
-      const ld want = val(c.g_eps) * eps - val(c.g_beta) * beta + val(ref.a);
+      const fx::Accel u = law.step(c, fx::delta<16>(x, xr.plus(-D)), ar);
+      const ld eps = diff(xr, x) - val(D);
+      const ld want = val(c.g_eps) * eps - val(c.g_beta) * beta + val(ar);
       beta = val(c.fb) * beta + val(c.gb) * eps;
       DOUBLES_EQUAL(static_cast<double>(want), static_cast<double>(val(u)), static_cast<double>(tol));
+      DOUBLES_EQUAL(static_cast<double>(beta), static_cast<double>(std::ldexp(static_cast<ld>(law.beta_q32()), -32)),
+                    static_cast<double>(dbeta));
     }
   }
 }
 
-// Predictor observer. Oracle: the same recurrence in long double. The fixed update
-// rounds three terms of the position update and two of the rate update to 2^-33
-// each, r = (3, 2) 2^-33 per step; the deviation obeys d+ = M d + r with
-// M = [[1 - l1, h], [-l2, 1]], so |d_k| <= sum_j ||M^j||_inf * 3 * 2^-33, and the
-// output rate adds 2^-17 of narrowing.
+// Predictor observer in deviation coordinates. Oracle: the paper's observer on the
+// *absolute* position in long double,
+//   x_hat+ = x_hat + h v_hat + g u + l1 (y - x_hat),  v_hat+ = v_hat + h u + l2 (y - x_hat),
+// with y = S + d and a constant-acceleration slot S+ = S + h v_r + g a_r,
+// v_r+ = v_r + h a_r (the reference the deviation form assumes); compared are
+// x_hat - S and v_hat - v_r with the firmware's deviation estimates (fed d and u - a_r).
+// Fixed code, per step: the rate is narrowed to Q16 for h v (h 2^-17), the innovation
+// to Q20 (2^-21, times l1 and l2), and four products are rounded to Q32 (2^-33 each:
+// two per state). The error obeys e+ = M e + r, M = [[1 - l1, h], [-l2, 1]],
+//   r = (h 2^-17 + l1 2^-21 + 2 2^-33,  l2 2^-21 + 2 2^-33),
+// so |e_k| <= sum_j |M^j| r (elementwise); rate() adds 2^-17 of narrowing.
 TEST(Laws, LuenbergerMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.LuenbergerMatchesOracle"));
   for (int trial = 0; trial < 40; ++trial) {
@@ -131,39 +254,55 @@ TEST(Laws, LuenbergerMatchesOracle) {
     const double a = std::uniform_real_distribution<double>(5, 60)(rng);
     const double b = std::uniform_real_distribution<double>(5, 60)(rng);
     const fc::LuenbergerCoef c = design::luenberger_coef({std::complex<double>(-a, 0), std::complex<double>(-b, 0)}, dt);
+    const double h = static_cast<double>(val(c.h)), l1 = static_cast<double>(val(c.l1)), l2 = static_cast<double>(val(c.l2));
     Eigen::Matrix2d M;
-    M << 1 - static_cast<double>(val(c.l1)), static_cast<double>(val(c.h)), -static_cast<double>(val(c.l2)), 1;
+    M << 1 - l1, h, -l2, 1;
+    const Eigen::Vector2d r(h * std::ldexp(1.0, -17) + l1 * std::ldexp(1.0, -21) + 2 * std::ldexp(1.0, -33),
+                            l2 * std::ldexp(1.0, -21) + 2 * std::ldexp(1.0, -33));
     const int N = 400;
-    double gain_sum = 0;
+    Eigen::Vector2d bound = Eigen::Vector2d::Zero();
     Eigen::Matrix2d P = Eigen::Matrix2d::Identity();
     for (int j = 0; j < N; ++j) {
-      gain_sum += P.cwiseAbs().rowwise().sum().maxCoeff();
+      bound += P.cwiseAbs() * r;
       P = M * P;
     }
-    const ld dmax = static_cast<ld>(gain_sum) * 3 * kHalf32;
+    const auto tol_p = static_cast<ld>(bound(0)), tol_v = static_cast<ld>(bound(1));
 
-    const fx::Pos base = fx::host::to_pos(std::uniform_real_distribution<double>(-1e7, 1e7)(rng));
     fc::LuenbergerObserver obs;
-    const fx::Vel v0 = rq<16>(rng, -50, 50);
-    obs.reset(base, v0);
-    ld p = 0, v = val(v0);  // oracle position relative to base
+    const fx::Dist d0 = rq<16>(rng, -2, 2);
+    const fx::Vel dv0 = rq<16>(rng, -50, 50);
+    obs.reset(d0, dv0);
+    const fx::Accel ar = rq<16>(rng, -3, 3);
+    ld S = 0, vr = val(rq<16>(rng, -50, 50));  // the slot (relative to its start) and its rate
+    ld p = S + val(d0), v = vr + val(dv0);     // the absolute estimates
     for (int k = 0; k < N; ++k) {
-      DOUBLES_EQUAL(static_cast<double>(v), static_cast<double>(val(obs.rate())), static_cast<double>(dmax + kHalf16));
-      DOUBLES_EQUAL(static_cast<double>(p), static_cast<double>(diff(obs.position(), base)), static_cast<double>(dmax));
-      const fx::Pos y = pos_near(rng, base, 5);
+      DOUBLES_EQUAL(static_cast<double>(v - vr), static_cast<double>(val(obs.rate())), static_cast<double>(tol_v + kHalf16));
+      DOUBLES_EQUAL(static_cast<double>(v - vr), static_cast<double>(std::ldexp(static_cast<ld>(obs.rate_q32()), -32)),
+                    static_cast<double>(tol_v));
+      DOUBLES_EQUAL(static_cast<double>(p - S), static_cast<double>(std::ldexp(static_cast<ld>(obs.deviation_q32()), -32)),
+                    static_cast<double>(tol_p));
+      const fx::Dist d = rq<16>(rng, -5, 5);
       const fx::Accel u = rq<16>(rng, -3, 3);
-      const ld innov = diff(y, base) - p;
+      const ld y = S + val(d);
+      const ld innov = y - p;
       const ld pn = p + val(c.h) * v + val(c.g) * val(u) + val(c.l1) * innov;
       v = v + val(c.h) * val(u) + val(c.l2) * innov;
       p = pn;
-      obs.update(c, y, u);
+      S = S + val(c.h) * vr + val(c.g) * val(ar);
+      vr = vr + val(c.h) * val(ar);
+      obs.update(c, d, u - ar);
     }
   }
 }
 
-// Passive filter. Oracle: same recurrence in long double. z gets one 2^-33 rounding per
-// step and (1 - alpha) contraction: |dz| <= 2^-33 / alpha; the estimate adds c1 |dz|,
-// two 2^-33 roundings and the 2^-17 narrowing.
+// Passive filter in deviation coordinates. Oracle: the paper's discrete filter on the
+// *absolute* position in long double, z+ = z + alpha (x - z), v = c1 (x - z) + c2 a_r,
+// with x = S + d for a slot S that moves by arbitrary (random) Q32 steps from a
+// far-out start; the firmware gets d, the slot's step and a_r and keeps zeta = z - S.
+// Fixed code: d - zeta is narrowed to Q20 twice (2^-21 each), the z update product
+// rounded to Q32 (2^-33), with (1 - alpha) contraction: |dz| <= 2^-21 + 2^-33 / alpha;
+// the estimate adds c1 (|dz| + 2^-21) and the final 2^-17 narrowing (c1 r + c2 a_r is
+// an exact Q40 sum).
 TEST(Laws, PassiveFilterMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.PassiveFilterMatchesOracle"));
   for (int trial = 0; trial < 40; ++trial) {
@@ -173,19 +312,27 @@ TEST(Laws, PassiveFilterMatchesOracle) {
     const double tau = std::uniform_real_distribution<double>(0.5, tau_max)(rng);
     const fc::PassiveCoef c = design::passive_coef(tau, dt);
     const fx::Pos base = fx::host::to_pos(std::uniform_real_distribution<double>(-1e7, 1e7)(rng));
+    fx::Pos S = base;  // the slot before the first sample
+    const double vs = std::uniform_real_distribution<double>(-200, 200)(rng);  // the slot's speed
     fc::PassiveFilter f;
-    f.reset(base);
-    ld z = 0;
-    const ld dz = kHalf32 / val(c.alpha);
-    const ld tol = val(c.c1) * dz + 2 * kHalf32 + kHalf16 + 1e-12L;
+    const fx::Dist zeta0 = rq<16>(rng, -1, 1);
+    f.reset(zeta0);
+    ld z = val(zeta0);  // absolute, relative to base
+    const ld dz = std::ldexp(1.0L, -21) + kHalf32 / val(c.alpha);
+    const ld tol = val(c.c1) * (dz + std::ldexp(1.0L, -21)) + kHalf16 + 1e-12L;
     for (int k = 0; k < 500; ++k) {
-      const fx::Pos x = pos_near(rng, base, 2);
+      const fx::Pos S_next = pos_near(rng, S.plus(fx::host::to_pos(vs * dt)), 0.01 * std::fabs(vs) * dt);
+      const std::int64_t step = S_next.raw - S.raw;
+      S = S_next;
+      const fx::Dist d = rq<16>(rng, -2, 2);
       const fx::Accel a = rq<16>(rng, -3, 3);
-      const fx::Vel v = f.step(c, x, a);
-      const ld xr = diff(x, base);
-      z = z + val(c.alpha) * (xr - z);
-      const ld want = clamp16(val(c.c1) * (xr - z) + val(c.c2) * val(a));
+      const fx::Vel v = f.step(c, d, step, a);
+      const ld x = diff(S, base) + val(d);
+      z = z + val(c.alpha) * (x - z);
+      const ld want = clamp16(val(c.c1) * (x - z) + val(c.c2) * val(a));
       DOUBLES_EQUAL(static_cast<double>(want), static_cast<double>(val(v)), static_cast<double>(tol));
+      DOUBLES_EQUAL(static_cast<double>(z - diff(S, base)), static_cast<double>(std::ldexp(static_cast<ld>(f.state_q32()), -32)),
+                    static_cast<double>(dz));
     }
   }
 }
@@ -207,6 +354,64 @@ TEST(Transform, InvSqrtWrapperMeaning) {
     worst = std::max(worst, static_cast<double>(std::fabs(got / want - 1)));
   }
   CHECK(worst <= 1.7502 * std::ldexp(1.0, -30));
+}
+
+namespace {
+/// Relative error of fc::rsqrt_norm(X) against long double 1/sqrt(X / 2^32) (X == 0 is
+/// taken as 1, as documented); also checks the ranges of y and half. (flatness.hpp says
+/// y in the open (2^30, 2^31); y = 2^30 exactly is the correctly rounded result for
+/// m' -> 1, e.g. X = 2^64 - 1, so the lower end is checked closed. The transform relies
+/// on y < 2^31: it is used as an int32.)
+ld rsqrt_norm_error(std::uint64_t X) {
+  const fc::RsqrtNorm r = fc::rsqrt_norm(X);
+  if (!(r.y >= (1u << 30) && r.y < (1u << 31))) {
+    std::printf("\n  rsqrt_norm(%llu): y = %u outside [2^30, 2^31)", static_cast<unsigned long long>(X), r.y);
+  }
+  CHECK(r.y >= (1u << 30) && r.y < (1u << 31));
+  CHECK(r.half >= 0 && r.half <= 31);
+  const ld got = std::ldexp(static_cast<ld>(r.y), r.half - 16 - 30);
+  const ld want = 1.0L / std::sqrt(std::ldexp(static_cast<ld>(X == 0 ? 1 : X), -32));
+  return std::fabs(got / want - 1);
+}
+}  // namespace
+
+// The transform's reciprocal square root (flatness.hpp: relative error <= 2^-25). The
+// normalised mantissa m = X 2^sh / 2^32 (even sh) lies in [2^30, 2^32) and selects one of
+// 96 table intervals [(i + 32) 2^25, (i + 33) 2^25): swept in steps of 2^11 over the
+// whole range (X = m 2^32, sh = 0), plus both ends of every interval and their
+// neighbours, the same with low bits set (truncated by the normalisation) and at the
+// even shifts that keep m exact (X = m 2^(32 - sh), sh = 2..32); then 10^6 random
+// 64-bit X of all magnitudes. Long double (64-bit mantissa) is exact to 2^-63 here.
+// The largest error is printed.
+TEST(Transform, RsqrtNormWithinBoundEverywhere) {
+  const ld bound = std::ldexp(1.0L, -25);
+  ld worst = 0;
+  std::uint64_t worst_x = 0;
+  auto check = [&](std::uint64_t X) {
+    const ld e = rsqrt_norm_error(X);
+    if (e > worst) {
+      worst = e;
+      worst_x = X;
+    }
+    if (e > bound) std::printf("\n  rsqrt_norm(%llu): relative error %.4Lg > 2^-25", static_cast<unsigned long long>(X), e);
+    CHECK(e <= bound);
+  };
+  for (std::uint64_t m = std::uint64_t{1} << 30; m < (std::uint64_t{1} << 32); m += std::uint64_t{1} << 11) check(m << 32);
+  for (std::uint64_t i = 0; i < 96; ++i) {
+    const std::uint64_t lo = (i + 32) << 25, hi = ((i + 33) << 25) - 1;
+    for (std::uint64_t m : {lo, lo + 1, (lo + hi) / 2, hi - 1, hi}) {
+      check(m << 32);
+      check((m << 32) | 0xFFFFFFFFu);            // the low bits the normalisation drops
+      for (int sh = 2; sh <= 32; sh += 2) check(m << (32 - sh));  // the same mantissa at every even shift
+    }
+  }
+  check(0);
+  check(1);
+  check(~std::uint64_t{0});
+  std::mt19937_64 rng(control_test::test_seed("Transform.RsqrtNormWithinBoundEverywhere"));
+  for (int i = 0; i < 1000000; ++i) check(rng() >> (rng() % 64));
+  std::printf("\n  rsqrt_norm: largest relative error %.4Lg = 2^%.3Lf (bound 2^-25) at X = %llu\n", worst,
+              std::log2(worst), static_cast<unsigned long long>(worst_x));
 }
 
 namespace {
@@ -236,20 +441,24 @@ TfOracle transform_oracle(const fc::TransformConfig& cfg, ld u, ld w, ld vx, ld 
 
 }  // namespace
 
-// Against the formulas in long double. With e_r = 1.7502 * 2^-30 the relative error of
-// 1/v = fx::rsqrt (fixed/fixed_math.hpp, tested in tests/unit/fixed), c and s carry
-// |dc| <= e_r + 2^-31 (the Q1.30 rounding); then
+// Against the formulas in long double. With e_r = 2^-25 the relative error of 1/v
+// (fc::rsqrt_norm, flatness.hpp; tested below over every table interval), c and s
+// carry |dc| <= e_r + 2^-31 (the Q1.30 rounding); v_dot is rounded once (2^-17); omega
+// is formed from the lateral acceleration c w - s u narrowed to Q7.24 (2^-25, divided by
+// v) times 1/v, rounded once to fx::Rate (half an LSB, 2^-(F+1), F = Rate::frac_bits):
 //   |dv_dot| <= dc (|u| + |w|) + 2^-17
-//   |domega| <= (dc (|u| + |w|) + e_r |c w - s u|) / v + 2^-17
+//   |domega| <= (dc (|u| + |w|) + e_r |c w - s u| + 2^-25) / v + 2^-(F+1)
+// (the old fx::rsqrt path had e_r = 1.7502 * 2^-30, no Q7.24 narrowing and a Q15.16
+// turn rate: the bound follows the new documented numerics, it is not a tuned tolerance).
 // Values within that tolerance of a limit may legitimately clamp differently; those
 // samples only check that the output is within the limit.
 TEST(Transform, MatchesOracleRandom) {
   std::mt19937_64 rng(control_test::test_seed("Transform.MatchesOracleRandom"));
-  const double er = 1.7502 * std::ldexp(1.0, -30);
+  const double er = std::ldexp(1.0, -25);
   for (int i = 0; i < 50000; ++i) {
     fc::TransformConfig cfg;
     cfg.a_max = rq<16>(rng, 0.1, 30);
-    cfg.omega_max = rq<16>(rng, 0.1, 30);
+    cfg.omega_max = rq<fx::Rate::frac_bits>(rng, 0.1, 30);
     cfg.v_min = rq<16>(rng, 0.001, 1);
     const double h0 = std::uniform_real_distribution<double>(-3.2, 3.2)(rng);
     cfg.c0 = fx::host::to_q<30>(std::cos(h0));
@@ -266,7 +475,7 @@ TEST(Transform, MatchesOracleRandom) {
     const ld dc = er + std::ldexp(1.0L, -31);
     const ld uw = std::fabs(val(u)) + std::fabs(val(w));
     const ld tol_vd = dc * uw + kHalf16 + 1e-15L;
-    const ld tol_om = (dc * uw + er * std::fabs(o.c * val(w) - o.s * val(u))) / vv + kHalf16 + 1e-15L;
+    const ld tol_om = (dc * uw + er * std::fabs(o.c * val(w) - o.s * val(u)) + std::ldexp(1.0L, -25)) / vv + kHalfRate + 1e-15L;
     DOUBLES_EQUAL(static_cast<double>(o.c), static_cast<double>(val(r.c)), static_cast<double>(dc));
     DOUBLES_EQUAL(static_cast<double>(o.s), static_cast<double>(val(r.s)), static_cast<double>(dc));
     const ld amax = val(cfg.a_max), wmax = val(cfg.omega_max);
@@ -286,8 +495,9 @@ TEST(Transform, MatchesOracleRandom) {
 }
 
 // Eq. (10) as a matrix: [v_dot, omega] = T(vx, vy) [u, w], T = (1/v)[[vx, vy], [-vy/v, vx/v]].
+// Bounds as in MatchesOracleRandom (dc = 2^-25 + 2^-31).
 TEST(Transform, EqualsPaperMatrixEq10) {
-  fc::TransformConfig cfg{fx::host::to_q<16>(1000), fx::host::to_q<16>(1000), fx::host::to_q<16>(0.01),
+  fc::TransformConfig cfg{fx::host::to_q<16>(1000), fx::host::to_q<fx::Rate::frac_bits>(100), fx::host::to_q<16>(0.01),
                           fx::Unit::one(), fx::Unit{}};
   fc::FlatnessTransform tf(cfg);
   const double vx = 0.7, vy = -0.4, u = 0.3, w = 1.1;
@@ -299,8 +509,12 @@ TEST(Transform, EqualsPaperMatrixEq10) {
   Eigen::Matrix2d T;
   T << qvx / v, qvy / v, -qvy / (v * v), qvx / (v * v);
   const Eigen::Vector2d out = T * Eigen::Vector2d(qu, qw);
-  DOUBLES_EQUAL(out(0), fx::host::to_double(r.v_dot), 1e-8 + std::ldexp(1.0, -17));
-  DOUBLES_EQUAL(out(1), fx::host::to_double(r.omega), 1e-8 / v + std::ldexp(1.0, -17));
+  const double dc = std::ldexp(1.0, -25) + std::ldexp(1.0, -31), uw = std::fabs(qu) + std::fabs(qw);
+  const double lat = (qvx * qw - qvy * qu) / v;
+  DOUBLES_EQUAL(out(0), fx::host::to_double(r.v_dot), dc * uw + std::ldexp(1.0, -17) + 1e-15);
+  DOUBLES_EQUAL(out(1), fx::host::to_double(r.omega),
+                (dc * uw + std::ldexp(1.0, -25) * std::fabs(lat) + std::ldexp(1.0, -25)) / v +
+                    static_cast<double>(kHalfRate) + 1e-15);
   // and the inverse (effective input) recovers (u, w) when no limit is active
   fx::Accel ue, we;
   fc::FlatnessTransform::effective_input(r, ue, we);
@@ -309,7 +523,7 @@ TEST(Transform, EqualsPaperMatrixEq10) {
 }
 
 TEST(Transform, LowSpeedKeepsDirectionAndNeverDividesByZero) {
-  fc::TransformConfig cfg{fx::host::to_q<16>(1.2), fx::host::to_q<16>(1.5707963), fx::host::to_q<16>(0.05),
+  fc::TransformConfig cfg{fx::host::to_q<16>(1.2), fx::host::to_q<fx::Rate::frac_bits>(1.5707963), fx::host::to_q<16>(0.05),
                           fx::host::to_q<30>(std::cos(0.3)), fx::host::to_q<30>(std::sin(0.3))};
   fc::FlatnessTransform tf(cfg);
   // At rest: the configured direction, v_min in the division.
@@ -320,14 +534,19 @@ TEST(Transform, LowSpeedKeepsDirectionAndNeverDividesByZero) {
   CHECK(r.v == cfg.v_min);
   const double c = std::cos(0.3), s = std::sin(0.3);
   DOUBLES_EQUAL((c * 0.02 - s * 0.01) / 0.05, fx::host::to_double(r.omega), 1e-4);
-  // A valid sample updates the direction ...
+  // A valid sample updates the direction ... (s = vy / v within the direction bound
+  // e_r + 2^-31 of MatchesOracleRandom, e_r = 2^-25 of rsqrt_norm; the old fx::rsqrt
+  // path allowed 1e-9)
+  const double dc = std::ldexp(1.0, -25) + std::ldexp(1.0, -31);
   r = tf.step(fx::Accel{}, fx::Accel{}, fx::host::to_q<16>(0), fx::host::to_q<16>(0.5));
   CHECK_FALSE(r.flags & fc::kLowSpeed);
-  DOUBLES_EQUAL(1.0, fx::host::to_double(r.s), 1e-9);
+  CHECK(r.c == fx::Unit{});
+  DOUBLES_EQUAL(1.0, fx::host::to_double(r.s), dc);
+  const fx::Unit s_kept = r.s;
   // ... which is kept while slow, even for a tiny opposite velocity (1 LSB).
   r = tf.step(fx::host::to_q<16>(1.0), fx::Accel{}, fx::Vel::from_raw(-1), fx::Vel{});
   CHECK(r.flags & fc::kLowSpeed);
-  DOUBLES_EQUAL(1.0, fx::host::to_double(r.s), 1e-9);
+  CHECK(r.s == s_kept);
   // omega = -s u / v_min = -20 -> clamped at -omega_max
   CHECK(r.flags & fc::kOmegaLimited);
   CHECK(r.omega == -cfg.omega_max);

@@ -17,7 +17,6 @@ constexpr fnode::NodeConfig kLiteral = [] {
   fnode::NodeConfig c;
   c.id = 2;
   c.lead = 1;
-  c.controller.lead_source = fc::LeadSource::Vehicle;
   return c;
 }();
 static_assert(kLiteral.validate() == fnode::NodeConfigError::ok, "a literal configuration is checked at build time");
@@ -42,16 +41,20 @@ TEST(NodeConfig, BuilderFollowsTheScenarioTopology) {
   const fnode::NodeConfig v1 = vehicle::make_node_config(s, 1);
   const fnode::NodeConfig v2 = vehicle::make_node_config(s, 2);
   const fnode::NodeConfig v3 = vehicle::make_node_config(s, 3);
-  UNSIGNED_LONGS_EQUAL(fnode::no_vehicle, v1.lead);
-  CHECK(v1.controller.lead_source == fc::LeadSource::Reference);
+  UNSIGNED_LONGS_EQUAL(fnode::no_vehicle, v1.lead);  // the formation lead tracks the reference
   UNSIGNED_LONGS_EQUAL(1, v2.lead);
   UNSIGNED_LONGS_EQUAL(fnode::no_vehicle, v2.lead_lead);  // V1's lead is the reference
   UNSIGNED_LONGS_EQUAL(2, v3.lead);
   UNSIGNED_LONGS_EQUAL(1, v3.lead_lead);
-  // d = D - D_lead: V3's slot (-0.2, 0.2) behind V2's (-0.1, 0.1): d = (0.1, -0.1).
-  CHECK(v3.controller.lead_offset[0] == fx::host::to_q<16>(0.1));
-  CHECK(v3.controller.lead_offset[1] == fx::host::to_q<16>(-0.1));
+  // The slot offsets D (x_r - x in formation): V3's slot (-0.2, 0.2) behind V2's
+  // (-0.1, 0.1) behind V1 at the reference (the offset to the lead, d = D - D_lead, is
+  // no longer configured: the lead's deviation from its own slot is what travels).
+  CHECK(v1.controller.ref_offset[0] == fx::Dist{});
+  CHECK(v1.controller.ref_offset[1] == fx::Dist{});
+  CHECK(v2.controller.ref_offset[0] == fx::host::to_q<16>(0.1));
+  CHECK(v2.controller.ref_offset[1] == fx::host::to_q<16>(-0.1));
   CHECK(v3.controller.ref_offset[0] == fx::host::to_q<16>(0.2));
+  CHECK(v3.controller.ref_offset[1] == fx::host::to_q<16>(-0.2));
   UNSIGNED_LONGS_EQUAL(v1.ref_check, v3.ref_check);  // one reference for everybody
   CHECK(v1.validate() == fnode::NodeConfigError::ok);
   CHECK_THROWS(std::invalid_argument, vehicle::make_node_config(s, 9));
@@ -71,12 +74,18 @@ TEST(NodeConfig, EveryRuleIsChecked) {
   check(E::bad_lead, [](fnode::NodeConfig& c) { c.lead = 64; });
   check(E::bad_lead_lead, [](fnode::NodeConfig& c) { c.lead_lead = c.lead; });
   check(E::bad_lead_lead, [](fnode::NodeConfig& c) { c.lead_lead = c.id; });
-  check(E::lead_source, [](fnode::NodeConfig& c) { c.controller.lead_source = fc::LeadSource::Reference; });
-  check(E::lead_source, [](fnode::NodeConfig& c) {
+  // A node following the reference is valid with the same controller configuration
+  // (the lead is the node's business alone; there is no lead_source to agree with).
+  check(E::ok, [](fnode::NodeConfig& c) {
     c.lead = fnode::no_vehicle;
     c.lead_lead = fnode::no_vehicle;
   });
+  check(E::bad_lead_lead, [](fnode::NodeConfig& c) { c.lead = fnode::no_vehicle; });  // lead_lead set, lead none
   check(E::controller, [](fnode::NodeConfig& c) { c.controller.transform.a_max = fx::Accel::zero(); });
+  check(E::controller, [](fnode::NodeConfig& c) { c.controller.lf.kp = fx::Gain::from_raw(fc::LfCoef::max_raw + 1); });
+  // the commanded turn rate must fit the ACTUATOR frame
+  check(E::ok, [](fnode::NodeConfig& c) { c.controller.transform.omega_max = fx::Rate::from_raw(proto::act_limit); });
+  check(E::controller, [](fnode::NodeConfig& c) { c.controller.transform.omega_max = fx::Rate::from_raw(proto::act_limit + 1); });
   check(E::reference, [](fnode::NodeConfig& c) { c.reference.axis[0].v_frac = 5; });
   check(E::rate_mismatch, [](fnode::NodeConfig& c) { c.reference.rate_hz = 50; });
   check(E::bad_timeout, [](fnode::NodeConfig& c) { c.lead_timeout_ticks = 0; });
@@ -165,7 +174,7 @@ TEST(NodeConfig, ReceiveWorkPerPeriodIsBounded) {
 TEST(NodeConfig, NodeRamIsSmall) {
   std::printf("\n  sizeof(VehicleNode) = %zu bytes (of which VehicleController %zu), sizeof(NodeConfig) = %zu\n",
               sizeof(fnode::VehicleNode), sizeof(fc::VehicleController), sizeof(fnode::NodeConfig));
-  CHECK(sizeof(fnode::VehicleNode) <= 768);
+  CHECK(sizeof(fnode::VehicleNode) <= 896);  // vehicle_node.hpp: controller + slot trajectory + streams
 }
 
 TEST(NodeConfig, StatusAndRefCheckFollowTheTransmissionSchedule) {

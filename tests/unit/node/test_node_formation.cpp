@@ -52,6 +52,9 @@ TEST(NodeFormation, FaultFreeChainConvergesAndStaysNormal) {
   }
   CHECK(f->node(1).source() == fnode::LeadSource::lead);
   CHECK(f->node(2).source() == fnode::LeadSource::lead);
+  // The formation lead's "lead" is the reference: its law runs with a zero lead deviation.
+  CHECK(f->node(0).source() == fnode::LeadSource::reference);
+  CHECK(f->node(0).last().lead_dev == fnode::Deviation{});
 }
 
 TEST(NodeFormation, FollowersTrackThroughLossDelayAndDuplication) {
@@ -137,6 +140,11 @@ TEST(NodeFormation, LeadLossDegradesWithinTimeoutAndRecovers) {
   std::printf("\n  lead lost at 2.5 TU: degraded after %u ticks, V2 slot error during loss <= %.2e DU\n",
               t_lost - t_loss, worst);
   CHECK(worst <= band);
+  // Reference tracking is the law with the lead at its ideal slot: a zero lead deviation
+  // once the blend from the held state is over (the controller takes the lead's
+  // deviation as the node chose it and has no substitution of its own).
+  CHECK(f->node(1).last().law_ran);
+  CHECK(f->node(1).last().lead_dev == fnode::Deviation{});
   // Recovery: frames return, the node is back to normal at once.
   f->bus().attach(0);
   f->step();

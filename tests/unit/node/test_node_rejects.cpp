@@ -113,7 +113,7 @@ void twin_run(Bad bad, const Counts& expected, std::uint32_t ticks = 40) {
     CHECK(a->node->lead_deviation() == b->node->lead_deviation());
     CHECK(a->node->last().lead_dev == b->node->last().lead_dev);
     CHECK(a->node->mode() == b->node->mode());
-    CHECK(a->node->controller().observer(0).position() == b->node->controller().observer(0).position());
+    CHECK_EQUAL(a->node->controller().observer(0).deviation_q32(), b->node->controller().observer(0).deviation_q32());
     const hal::CanFrame good = lead_frame(k);
     CHECK(a->bus.inject(good) == hal::CanStatus::ok);
     CHECK(b->bus.inject(good) == hal::CanStatus::ok);
