@@ -64,7 +64,7 @@ struct InvSqrt {
 
 /// Normalised reciprocal square root of the transform's hot path:
 ///   1 / sqrt(X / 2^32) = (y / 2^30) * 2^(half - 16)      for 0 < X < 2^64,
-/// y in (2^30, 2^31) (i.e. (1, 2)), half in [0, 31]. Relative error <= 2^-25 (tests:
+/// y in [2^30, 2^31) (i.e. [1, 2)), half in [0, 31]. Relative error <= 2^-25 (tests:
 /// every table interval and 10^7 random X). X == 0 is treated as 1.
 /// Cost: clz, one table read, two Newton steps (6 32x32-bit multiplies).
 struct RsqrtNorm {

@@ -5,24 +5,14 @@ namespace fc {
 
 namespace {
 
-/// A Fix96 value with 48 fraction bits, rounded (half up), modulo 2^64.
-std::int64_t q48(Fix96 a) noexcept {
-  const std::uint64_t hi = (std::uint64_t{a.w2} << 32) | a.w1;   // 32 fraction bits
-  const std::uint64_t r = (hi << 16) | (a.w0 >> 16);              // 48 fraction bits
-  return static_cast<std::int64_t>(r + ((a.w0 >> 15) & 1u));
-}
-
-/// W (48 fraction bits) rounded to Q15.16, saturated.
-FX_INLINE inline std::int32_t w_q16(std::int64_t w) noexcept { return fx::sat32((w >> 32) + ((w >> 31) & 1)); }
-
-/// The constants of one axis: S(0) = x0 - D, V, H (64 fraction bits).
+/// The constants of one axis: S(0) = x0 - D, V, H (96 fraction bits).
 struct AxisConst {
-  Fix96 p0, v, h;
+  Fix128 p0, v, h;
 };
 AxisConst axis_const(const RefAxisConfig& c, fx::Dist D) noexcept {
-  // x0 (Q32) and D (Q16) to 64 fraction bits; V with v_frac, H = A / 2 with a_frac + 1.
-  return AxisConst{add96(fix96_from(c.x0.raw, 32), neg96(fix96_from(D.raw, 48))), fix96_from(c.v_tick, 64 - c.v_frac),
-                   fix96_from(c.a_tick, 63 - c.a_frac)};
+  // x0 (Q32) and D (Q16) to 96 fraction bits; V with v_frac, H = A / 2 with a_frac + 1.
+  return AxisConst{add128(fix128_from(c.x0.raw, 64), neg128(fix128_from(D.raw, 80))), fix128_from(c.v_tick, 96 - c.v_frac),
+                   fix128_from(c.a_tick, 95 - c.a_frac)};
 }
 
 }  // namespace
@@ -36,9 +26,9 @@ ReferenceError SlotTrajectory::configure(const ReferenceConfig& ref, const std::
   for (std::size_t i = 0; i < 2; ++i) {
     const AxisConst k = axis_const(ref.axis[i], D[i]);
     Axis& a = ax_[i];
-    a.h2 = add96(k.h, k.h);
-    a.h2r = q48(mul96(k.h, 2u * R));
-    a.a = fx::Accel::from_raw(round_q16(mul96(k.h, 2u * R * R)));
+    a.h2 = add128(k.h, k.h);
+    a.h2r = round_fix96(mul128(k.h, 2u * R));
+    a.a = fx::Accel::from_raw(round_q16(mul128(k.h, 2u * R * R)));
   }
   have_ = false;
   return e;
@@ -47,10 +37,9 @@ ReferenceError SlotTrajectory::configure(const ReferenceConfig& ref, const std::
 void SlotTrajectory::evaluate(std::size_t i, Axis& a, std::uint32_t n) const noexcept {
   const AxisConst k = axis_const(ref_->axis[i], D_[i]);
   const std::uint64_t nn = std::uint64_t{n} * n;
-  a.s = add96(add96(k.p0, mul96(k.v, n)), mul96(k.h, nn));                      // S(n) = P0 + V n + H n^2
-  a.ds = add96(k.v, mul96(k.h, 2u * std::uint64_t{n} + 1u));                    // dS(n) = V + H (2n + 1)
-  a.w = static_cast<std::int64_t>(static_cast<std::uint64_t>(q48(mul96(k.v, ref_->rate_hz))) +
-                                  static_cast<std::uint64_t>(a.h2r) * n);   // W(n) = R V + 2 H R n, modulo 2^64
+  a.s = add128(add128(k.p0, mul128(k.v, n)), mul128(k.h, nn));               // S(n) = P0 + V n + H n^2
+  a.ds = add128(k.v, mul128(k.h, 2u * std::uint64_t{n} + 1u));               // dS(n) = V + H (2n + 1)
+  a.w = add96(round_fix96(mul128(k.v, ref_->rate_hz)), mul96(a.h2r, n));    // W(n) = R V + 2 H R n, modulo 2^96
 }
 
 SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
@@ -59,9 +48,9 @@ SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
   for (std::size_t i = 0; i < 2; ++i) {
     Axis& a = ax_[i];
     if (next) {
-      a.s = add96(a.s, a.ds);
-      a.ds = add96(a.ds, a.h2);
-      a.w = static_cast<std::int64_t>(static_cast<std::uint64_t>(a.w) + static_cast<std::uint64_t>(a.h2r));
+      a.s = add128(a.s, a.ds);
+      a.ds = add128(a.ds, a.h2);
+      a.w = add96(a.w, a.h2r);
     } else if (!same) {
       evaluate(i, a, n);
     }
@@ -69,8 +58,8 @@ SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
   n_ = n;
   have_ = true;
   // Every field given: no zero-initialisation of the result first (a memset per call).
-  return SlotSample{{SlotAxis{fx::Pos::from_raw(round_q32(ax_[0].s)), fx::Vel::from_raw(w_q16(ax_[0].w)), ax_[0].a},
-                     SlotAxis{fx::Pos::from_raw(round_q32(ax_[1].s)), fx::Vel::from_raw(w_q16(ax_[1].w)), ax_[1].a}}};
+  return SlotSample{{SlotAxis{fx::Pos::from_raw(round_q32(ax_[0].s)), fx::Vel::from_raw(round_q16(ax_[0].w)), ax_[0].a},
+                     SlotAxis{fx::Pos::from_raw(round_q32(ax_[1].s)), fx::Vel::from_raw(round_q16(ax_[1].w)), ax_[1].a}}};
 }
 
 SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
@@ -79,7 +68,7 @@ SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
     Axis a = ax_[i];
     evaluate(i, a, n);
     out.axis[i].p = fx::Pos::from_raw(round_q32(a.s));
-    out.axis[i].v = fx::Vel::from_raw(w_q16(a.w));
+    out.axis[i].v = fx::Vel::from_raw(round_q16(a.w));
     out.axis[i].a = a.a;
   }
   return out;

@@ -35,6 +35,7 @@
 #include "control/passive_filter.hpp"
 #include "control/rate_free.hpp"
 #include "control/slot.hpp"
+#include "control/wide_int.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fc {
@@ -151,13 +152,17 @@ class VehicleController {
 
 /// A deviation sampled `ticks` periods ago, brought to now: the vehicle keeps its
 /// deviation rate, dx + dvx T with T = ticks * period (the reference part of its motion
-/// is its slot's, which the deviation leaves out). T is rounded to Q15.16, then one
-/// product per axis. The lead's frame age is the node's to bound (lead_timeout).
+/// is its slot's, which the deviation leaves out). T is rounded to 2^-16 s and kept in
+/// 64 bits, dvx T formed exactly (64 x 32 bits) and rounded once, the sum saturated
+/// once: no intermediate saturates (ticks < 2^32, period < 2 s). The lead's frame age is
+/// the node's to bound (lead_timeout).
 [[nodiscard]] constexpr Deviation extrapolate(const Deviation& d, std::uint32_t ticks, fx::Coef period) noexcept {
   if (ticks == 0) return d;
-  const std::int64_t t_q30 = static_cast<std::int64_t>(ticks) * period.raw;  // ticks < 2^16: < 2^47
-  const fx::Time t = fx::Time::from_raw(fx::sat32(fx::shift_round64(t_q30, 30 - fx::Time::frac_bits)));
-  return Deviation{d.dx + fx::mul<16>(d.dvx, t), d.dy + fx::mul<16>(d.dvy, t), d.dvx, d.dvy};
+  const std::int64_t t_q16 = fx::shift_round64(static_cast<std::int64_t>(ticks) * period.raw, 14);  // < 2^49
+  auto move = [t_q16](fx::Dist p, fx::Vel v) {
+    return fx::Dist::from_raw(fx::sat32(static_cast<std::int64_t>(p.raw) + detail::mul_shift32(t_q16, v.raw, 16)));
+  };
+  return Deviation{move(d.dx, d.dvx), move(d.dy, d.dvy), d.dvx, d.dvy};
 }
 
 // The RAM budget per vehicle (docs/control.md): configuration copy plus state.

@@ -1,6 +1,6 @@
 // SlotTrajectory (firmware/control/slot.hpp): the incremental recurrence against its own
 // closed form (bit for bit, any call order, across the 32-bit tick wrap), the closed
-// form against an independent __int128 model of the 96-bit arithmetic, and the slot
+// form against an independent __int128 model of the 128-bit arithmetic, and the slot
 // against fc::reference_axis minus D and against the exact value of the polynomial.
 #include <algorithm>
 #include <cmath>
@@ -56,7 +56,7 @@ std::array<fx::Dist, 2> random_offset(std::mt19937_64& rng) {
 
 // ------------------------------------------------------------------ __int128 model
 
-/// v 2^s as a value with 64 fraction bits, round half up for s < 0: floor((v + 2^(r-1)) / 2^r).
+/// v 2^s modulo 2^128, round half up for s < 0: floor((v + 2^(r-1)) / 2^r).
 u128 model_fix(std::int64_t v, int s) {
   if (s >= 0) return static_cast<u128>(static_cast<i128>(v)) << s;
   const int r = -s;
@@ -65,6 +65,8 @@ u128 model_fix(std::int64_t v, int s) {
 }
 /// The low 96 bits of x as a signed value (two's complement, bit 95 the sign).
 i128 sign96(u128 x) { return static_cast<i128>(x << 32) >> 32; }
+/// x / 2^k rounded half up (floor of x / 2^k plus bit k - 1), on the signed value.
+i128 round_shift(i128 x, int k) { return (x >> k) + ((x >> (k - 1)) & 1); }
 
 struct ModelAxis {
   std::int64_t p;
@@ -72,22 +74,22 @@ struct ModelAxis {
 };
 std::int32_t sat32_128(i128 v) { return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(v)); }
 
-/// S(n) = (x0 - D) + V n + H n^2 and a = 2 H R^2 in units of 2^-64, modulo 2^96
-/// (unsigned __int128 arithmetic is modulo 2^128), each rounded half up once; the rate
-/// as slot.hpp specifies it: R V and 2 H R rounded half up to 48 fraction bits,
-/// W(n) = R V + 2 H R n modulo 2^64, rounded half up to Q15.16 and saturated.
+/// As slot.hpp specifies it: S(n) = (x0 - D) + V n + H n^2 with 96 fraction bits modulo
+/// 2^128 (unsigned __int128 arithmetic), a = 2 H R^2, each rounded half up once; the
+/// rate from R V and 2 H R rounded half up to 64 fraction bits, W(n) = R V + 2 H R n
+/// modulo 2^96, rounded half up to Q15.16 and saturated.
 ModelAxis model(const fc::RefAxisConfig& c, std::uint32_t R, fx::Dist D, std::uint32_t n) {
-  const u128 P0 = model_fix(c.x0.raw, 32) - model_fix(D.raw, 48);
-  const u128 V = model_fix(c.v_tick, 64 - c.v_frac), H = model_fix(c.a_tick, 63 - c.a_frac);
+  const u128 P0 = model_fix(c.x0.raw, 64) - model_fix(D.raw, 80);
+  const u128 V = model_fix(c.v_tick, 96 - c.v_frac), H = model_fix(c.a_tick, 95 - c.a_frac);
   const u128 N = n;
-  const i128 S = sign96(P0 + V * N + H * (N * N));
-  const i128 A = sign96(H * (2u * static_cast<u128>(R) * R));
-  auto q48 = [](u128 x) { return static_cast<std::uint64_t>(static_cast<u128>((sign96(x) + (i128{1} << 15)) >> 16)); };
-  const std::uint64_t W = q48(V * R) + q48(H * (2u * static_cast<u128>(R))) * n;  // modulo 2^64
-  const i128 Ws = static_cast<std::int64_t>(W);
-  auto q16 = [](i128 x) { return sat32_128((x + (static_cast<i128>(1) << 47)) >> 48); };
-  return ModelAxis{static_cast<std::int64_t>((S + (static_cast<i128>(1) << 31)) >> 32),
-                   sat32_128((Ws + (i128{1} << 31)) >> 32), q16(A)};
+  const auto S = static_cast<i128>(P0 + V * N + H * (N * N));
+  const auto A = static_cast<i128>(H * (2u * static_cast<u128>(R) * R));
+  // to 64 fraction bits: floor(x / 2^32) + bit 31, modulo 2^96 (on the bits, as the code)
+  auto q64 = [](u128 x) { return (x >> 32) + ((x >> 31) & 1u); };
+  const u128 W = q64(V * R) + q64(H * (2u * static_cast<u128>(R))) * N;  // modulo 2^96 below
+  const i128 Ws = sign96(W);
+  return ModelAxis{static_cast<std::int64_t>(round_shift(S, 64)), sat32_128(round_shift(Ws, 48)),
+                   sat32_128(round_shift(A, 80))};
 }
 
 // ------------------------------------------------------------------ exact value
@@ -185,9 +187,9 @@ TEST(Slot, RecurrenceEqualsClosedFormBitForBit) {
 }
 
 // The closed form against an independent model of its arithmetic: the same polynomial
-// modulo 2^96 in (unsigned) __int128, the conversions of x0, D, V, H to 64 fraction
-// bits written as floor((v + 2^(r-1)) / 2^r), the rate W with 48 fraction bits modulo
-// 2^64 (slot.hpp), each output rounded half up once (and the rates saturated to Q15.16). Bit for bit, over random configurations of the whole
+// modulo 2^128 in (unsigned) __int128, the conversions of x0, D, V, H to 96 fraction
+// bits written as floor((v + 2^(r-1)) / 2^r), the rate W with 64 fraction bits modulo
+// 2^96 (slot.hpp), each output rounded half up once (and the rates saturated to Q15.16). Bit for bit, over random configurations of the whole
 // validated range and random ticks, and the ticks next to 0 and 2^32 - 1; sample() at a
 // jump must give the same.
 TEST(Slot, ClosedFormEqualsInt128Model) {
