@@ -63,13 +63,15 @@ class LuenbergerObserver {
   constexpr void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
-    const std::int64_t e = static_cast<std::int64_t>(d.raw) * 65536 - d_;            // Q32
+    // Each increment is below 2^62 in magnitude (32x32 products, shifted); the states
+    // saturate, so any input sequence stays defined.
+    const std::int64_t e = fx::sub_sat64(static_cast<std::int64_t>(d.raw) * 65536, d_);  // Q32
     const std::int32_t innov = detail::narrow(e, 12);                                 // Q20
     const std::int32_t v16 = detail::narrow(v_, 16);                                  // Q16
-    d_ += rshift_round(mul32x32(c.h.raw, v16) + mul32x32(c.g.raw, u_dev.raw), 14)    // Q46 -> Q32
-          + rshift_round(mul32x32(c.l1.raw, innov), 18);                              // Q50 -> Q32
-    v_ += rshift_round(mul32x32(c.h.raw, u_dev.raw), 14)                              // Q46 -> Q32
-          + rshift_round(mul32x32(c.l2.raw, innov), 8);                               // Q40 -> Q32
+    d_ = fx::add_sat64(d_, rshift_round(mul32x32(c.h.raw, v16) + mul32x32(c.g.raw, u_dev.raw), 14)    // Q46 -> Q32
+                               + rshift_round(mul32x32(c.l1.raw, innov), 18));                        // Q50 -> Q32
+    v_ = fx::add_sat64(v_, rshift_round(mul32x32(c.h.raw, u_dev.raw), 14)                            // Q46 -> Q32
+                               + rshift_round(mul32x32(c.l2.raw, innov), 8));                         // Q40 -> Q32
   }
 
  private:

@@ -51,10 +51,12 @@ class PassiveFilter {
   constexpr fx::Vel step(const PassiveCoef& c, fx::Dist d, std::int64_t slot_step, fx::Accel a_r) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
+    // The state's updates saturate (any input, e.g. a slot that jumps by 2^63, stays
+    // defined); in range they are plain additions.
     const std::int64_t d32 = static_cast<std::int64_t>(d.raw) * 65536;
-    z_ -= slot_step;
-    z_ += rshift_round(mul32x32(c.alpha.raw, detail::narrow(d32 - z_, 12)), 18);  // Q30 * Q20 -> Q32
-    const std::int32_t r = detail::narrow(d32 - z_, 12);                          // Q20
+    z_ = fx::sub_sat64(z_, slot_step);
+    z_ = fx::add_sat64(z_, rshift_round(mul32x32(c.alpha.raw, detail::narrow(fx::sub_sat64(d32, z_), 12)), 18));  // Q50 -> Q32
+    const std::int32_t r = detail::narrow(fx::sub_sat64(d32, z_), 12);             // Q20
     const std::int64_t v = mul32x32(c.c1.raw, r) + mul32x32(c.c2.raw, a_r.raw);    // Q40 + Q40
     return fx::Vel::from_raw(detail::narrow(v, 24));
   }

@@ -48,7 +48,7 @@ class RateFreeLaw {
     acc -= rshift_round(mul32x32(c.g_beta.raw, b20), 4);                                 // Q36 -> Q32
     // fb beta = beta - (1 - fb) beta: only the small term is formed from the narrowed beta.
     const std::int32_t q = fx::Coef::one().raw - c.fb.raw;                               // 1 - fb, Q30
-    beta_ += rshift_round(mul32x32(c.gb.raw, eps), 8) - rshift_round(mul32x32(q, b20), 18);  // Q40, Q50 -> Q32
+    beta_ = fx::add_sat64(beta_, rshift_round(mul32x32(c.gb.raw, eps), 8) - rshift_round(mul32x32(q, b20), 18));  // Q40, Q50 -> Q32
     return fx::Accel::from_raw(detail::narrow(acc, 16));
   }
 

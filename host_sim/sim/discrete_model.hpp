@@ -124,7 +124,7 @@ class DiscreteModel {
     Dev publish{};                            // this period's publication
   };
 
-  const scenario::Scenario& s_;
+  scenario::Scenario s_;  // a copy: the model may outlive the caller's scenario (e.g. a with_seed temporary)
   double dt_;
   int substeps_;
   std::uint32_t blend_ticks_;
