@@ -35,6 +35,7 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
 
 #include "control/reference.hpp"
 #include "fixed/fixed.hpp"
@@ -48,8 +49,19 @@ struct Fix96 {
   friend constexpr bool operator==(const Fix96&, const Fix96&) = default;
 };
 
-/// a + b modulo 2^96 (add with carry).
+/// a + b modulo 2^96 (add with carry). On ARMv7-M (Cortex-M3/M4) one ADDS and two ADCS:
+/// GCC does not chain the carry flag through 32-bit words by itself (twice the
+/// instructions); elsewhere, and at compile time, the portable form (the same value).
 [[nodiscard]] constexpr FX_INLINE Fix96 add96(Fix96 a, Fix96 b) noexcept {
+#if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
+  if (!std::is_constant_evaluated()) {
+    __asm__("adds %0, %0, %3\n\tadcs %1, %1, %4\n\tadc %2, %2, %5"
+            : "+r"(a.w0), "+r"(a.w1), "+r"(a.w2)
+            : "r"(b.w0), "r"(b.w1), "r"(b.w2)
+            : "cc");
+    return a;
+  }
+#endif
   const std::uint64_t s0 = std::uint64_t{a.w0} + b.w0;
   const std::uint64_t s1 = std::uint64_t{a.w1} + b.w1 + (s0 >> 32);
   return Fix96{static_cast<std::uint32_t>(s0), static_cast<std::uint32_t>(s1),
@@ -102,8 +114,17 @@ struct Fix128 {
   friend constexpr bool operator==(const Fix128&, const Fix128&) = default;
 };
 
-/// a + b modulo 2^128 (add with carry).
+/// a + b modulo 2^128 (add with carry; ADDS and three ADCS on ARMv7-M, as add96).
 [[nodiscard]] constexpr FX_INLINE Fix128 add128(Fix128 a, Fix128 b) noexcept {
+#if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
+  if (!std::is_constant_evaluated()) {
+    __asm__("adds %0, %0, %4\n\tadcs %1, %1, %5\n\tadcs %2, %2, %6\n\tadc %3, %3, %7"
+            : "+r"(a.w0), "+r"(a.w1), "+r"(a.w2), "+r"(a.w3)
+            : "r"(b.w0), "r"(b.w1), "r"(b.w2), "r"(b.w3)
+            : "cc");
+    return a;
+  }
+#endif
   const std::uint64_t s0 = std::uint64_t{a.w0} + b.w0;
   const std::uint64_t s1 = std::uint64_t{a.w1} + b.w1 + (s0 >> 32);
   const std::uint64_t s2 = std::uint64_t{a.w2} + b.w2 + (s1 >> 32);
