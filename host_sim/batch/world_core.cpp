@@ -8,6 +8,7 @@
 #include "batch/fast_convert.hpp"
 #include "fixed/host_convert.hpp"
 #include "protocol/protocol.hpp"
+#include "world/sensor_model.hpp"
 
 namespace sim {
 
@@ -64,15 +65,8 @@ const std::vector<WorldFrame>& WorldCore::begin_period() {
   const auto seq = static_cast<std::uint8_t>(tick_ & (proto::seq_modulus - 1u));
   out_.push_back(WorldFrame{proto::encode(proto::Sync{tick_}).frame, scenario::Bus::formation});
   for (std::size_t i = 0; i < x_.size(); ++i) {
-    const UnicycleState& st = x_[i];
-    double px = st.x, py = st.y, speed = st.v, head = st.psi;
-    if (noisy_) {
-      scenario::NormalRng& r = rng_[i];
-      px += s_.sensors.position_std * r.normal();
-      py += s_.sensors.position_std * r.normal();
-      speed += s_.sensors.speed_std * r.normal();
-      head += s_.sensors.heading_std * r.normal();
-    }
+    const SensedState m = sense(x_[i], s_.sensors, noisy_, rng_[i]);
+    const double px = m.x, py = m.y, speed = m.v, head = m.psi;
     const auto node = static_cast<std::uint8_t>(ids_[i]);
     proto::SensorPos p;
     p.vehicle = node;

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "design/design.hpp"
+#include "world/sensor_model.hpp"
 
 namespace sim {
 
@@ -125,14 +126,8 @@ const std::vector<DiscreteSample>& DiscreteModel::step() {
     o.state = x_[i];
 
     // 1. sensor (sim::WorldCore::begin_period)
-    double px = x_[i].x, py = x_[i].y, speed = x_[i].v, head = x_[i].psi;
-    if (noisy_) {
-      scenario::NormalRng& r = rng_[i];
-      px += s_.sensors.position_std * r.normal();
-      py += s_.sensors.position_std * r.normal();
-      speed += s_.sensors.speed_std * r.normal();
-      head += s_.sensors.heading_std * r.normal();
-    }
+    const SensedState m = sense(x_[i], s_.sensors, noisy_, rng_[i]);
+    const double px = m.x, py = m.y, speed = m.v, head = m.psi;
     const std::array<double, 2> meas_p{px, py};
     const std::array<double, 2> meas_v{measured_velocity_ ? speed * std::cos(head) : 0.0,
                                        measured_velocity_ ? speed * std::sin(head) : 0.0};
