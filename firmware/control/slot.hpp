@@ -67,8 +67,6 @@ struct Fix96 {
   return Fix96{static_cast<std::uint32_t>(s0), static_cast<std::uint32_t>(s1),
                static_cast<std::uint32_t>(a.w2 + b.w2 + static_cast<std::uint32_t>(s1 >> 32))};
 }
-/// -a modulo 2^96.
-[[nodiscard]] constexpr Fix96 neg96(Fix96 a) noexcept { return add96(Fix96{~a.w0, ~a.w1, ~a.w2}, Fix96{1, 0, 0}); }
 /// a * m modulo 2^96 (m unsigned, < 2^64).
 [[nodiscard]] constexpr Fix96 mul96(Fix96 a, std::uint64_t m) noexcept {
   const auto m0 = static_cast<std::uint32_t>(m), m1 = static_cast<std::uint32_t>(m >> 32);
@@ -77,29 +75,6 @@ struct Fix96 {
   const std::uint64_t y = (x >> 32) + (p10 >> 32) + (p01 >> 32) + static_cast<std::uint32_t>(std::uint64_t{a.w2} * m0) +
                           static_cast<std::uint32_t>(std::uint64_t{a.w1} * m1);
   return Fix96{static_cast<std::uint32_t>(p00), static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y)};
-}
-/// v 2^s as Fix96 for a signed 64-bit v: s >= 0 shifts left (modulo 2^96), s < 0 shifts
-/// right with round half up.
-[[nodiscard]] constexpr Fix96 fix96_from(std::int64_t v, int s) noexcept {
-  if (s < 0) {
-    const int r = -s;
-    if (r >= 64) return Fix96{};
-    v = (v >> r) + ((v >> (r - 1)) & 1);
-    s = 0;
-  }
-  const auto u = static_cast<std::uint64_t>(v);
-  const std::uint32_t sign = v < 0 ? 0xFFFFFFFFu : 0u;
-  Fix96 x{static_cast<std::uint32_t>(u), static_cast<std::uint32_t>(u >> 32), sign};
-  for (; s >= 32; s -= 32) x = Fix96{0, x.w0, x.w1};
-  if (s > 0) {
-    x = Fix96{x.w0 << s, (x.w1 << s) | (x.w0 >> (32 - s)), (x.w2 << s) | (x.w1 >> (32 - s))};
-  }
-  return x;
-}
-/// The value rounded (half up) to 2^-32 units, as int64 (the high 64 bits + bit 31).
-[[nodiscard]] constexpr FX_INLINE std::int64_t round_q32(Fix96 a) noexcept {
-  const auto hi = static_cast<std::int64_t>((std::uint64_t{a.w2} << 32) | a.w1);
-  return hi + static_cast<std::int64_t>(a.w0 >> 31);  // hi < 2^63 - 1 in range: no overflow
 }
 /// The value rounded (half up) to 2^-16 units, saturated to int32.
 [[nodiscard]] constexpr FX_INLINE std::int32_t round_q16(Fix96 a) noexcept {

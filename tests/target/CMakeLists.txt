@@ -67,7 +67,7 @@ add_dependencies(perf golden_host)
 # (core_symbols, the archive only) is untouched, and this image has its own check below.
 formation_add_target_test(NAME step_bench
   SOURCES images/step_bench.cpp images/step_float.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_control.cpp
-  LIBS formation_core m RUNS 2)
+  LIBS formation_core formation_hal_fake m RUNS 2)
 target_include_directories(step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_source_files_properties(images/step_float.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 add_dependencies(step_bench golden_host)

@@ -33,6 +33,7 @@
 #include "golden/generated.hpp"
 #include "golden/golden.hpp"
 #include "golden/ops_control.hpp"
+#include "golden/ops_node.hpp"
 #include "hal/can_port.hpp"
 #include "node/vehicle_node.hpp"
 #include "protocol/bits.hpp"
@@ -334,21 +335,13 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
 }
 
 /// A sensor that returns the sample set before the period (as a driver's interrupt
-/// would have stored it), and an actuator that keeps the command.
+/// would have stored it).
 class BenchSensor final : public hal::PositionSensor {
  public:
   hal::PositionSample sample{};
   hal::SensorStatus read(hal::PositionSample& out) noexcept override {
     out = sample;
     return hal::SensorStatus::ok;
-  }
-};
-class BenchActuator final : public hal::Actuator {
- public:
-  hal::ActuatorCommand last{};
-  hal::ActuatorStatus command(const hal::ActuatorCommand& c) noexcept override {
-    last = c;
-    return hal::ActuatorStatus::ok;
   }
 };
 
@@ -360,15 +353,11 @@ class BenchActuator final : public hal::Actuator {
 void node_period() {
   const golden::Set* s = find("VehicleController lf/measured closed loop");
   if (s == nullptr) return;
-  static fnode::NodeConfig cfg{};
-  cfg.id = kSelf;
-  cfg.lead = kLead;
-  cfg.controller = golden::control::controller_config(fc::Law::LeaderFollower, fc::RateSource::Measured, true);
-  cfg.init = golden::control::controller_init();
-  cfg.reference = golden::control::kReference;
+  static constexpr fnode::NodeConfig cfg = golden::node::node_config(kSelf);  // the follower of the golden chain
+  static_assert(cfg.lead == kLead);
   BenchPort port;
   BenchSensor sensor;
-  BenchActuator actuator;
+  golden::node::HeldActuator actuator;
   static fnode::VehicleNode* node = nullptr;
   alignas(fnode::VehicleNode) static unsigned char storage[sizeof(fnode::VehicleNode)];
   node = new (storage) fnode::VehicleNode(cfg, port, sensor, actuator);
