@@ -44,8 +44,11 @@ constexpr FX_INLINE std::uint32_t newton(std::uint32_t m, std::uint32_t y) noexc
   const auto y2 = static_cast<std::uint32_t>(umul32(y, y) >> 30);   // Q30
   const auto e = static_cast<std::uint32_t>(umul32(m, y2) >> 32);   // m y^2, Q30
   const std::uint32_t f = (std::uint32_t{3} << 30) - e;            // 3 - m y^2, Q30
-  const std::uint64_t r = umul32(y, f) >> 31;                       // Q30
-  return r > 0x7FFFFFFFu ? 0x7FFFFFFFu : static_cast<std::uint32_t>(r);
+  const std::uint64_t p = umul32(y, f);                             // Q60
+  // p / 2^31 (Q30), saturated at 2^31 - 1, on the two words: as a 64-bit compare GCC
+  // keeps the result 64 bits wide and the next step multiplies it 64 x 32.
+  const auto hi = static_cast<std::uint32_t>(p >> 32), lo = static_cast<std::uint32_t>(p);
+  return hi >= 0x40000000u ? 0x7FFFFFFFu : (hi << 1) | (lo >> 31);
 }
 
 FX_INLINE inline int clz64(std::uint64_t x) noexcept {
@@ -54,14 +57,9 @@ FX_INLINE inline int clz64(std::uint64_t x) noexcept {
   return 32 + __builtin_clz(static_cast<std::uint32_t>(x));
 }
 
-}  // namespace
-
-InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept {
-  const fx::MantExp m = fx::rsqrt(X == 0 ? 1u : X, 32);
-  return InvSqrt{static_cast<std::int64_t>(m.mant), static_cast<int>(m.exp) + 45};
-}
-
-RsqrtNorm rsqrt_norm(std::uint64_t X) noexcept {
+/// rsqrt_norm's body, inlined into the transform (the out-of-line rsqrt_norm is the
+/// tested entry point; both are this function).
+FX_INLINE inline RsqrtNorm rsqrt_norm_inline(std::uint64_t X) noexcept {
   if (X == 0) X = 1;
   const int sh = clz64(X) & ~1;                                      // even: X 2^sh in [2^62, 2^64)
   const auto m = static_cast<std::uint32_t>((X << sh) >> 32);       // Q32 of m' in [1/4, 1)
@@ -72,6 +70,22 @@ RsqrtNorm rsqrt_norm(std::uint64_t X) noexcept {
   return RsqrtNorm{y, sh / 2};
 }
 
+/// round(v / 2^31) (half up) for a v whose rounded quotient is known to fit int32 (and
+/// |v| < 2^62): one 64-bit add and the two words' bits, no saturation.
+constexpr FX_INLINE std::int32_t round31_fits(std::int64_t v) noexcept {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(static_cast<std::uint64_t>(v + (std::int64_t{1} << 30)) >> 31));
+}
+
+}  // namespace
+
+RsqrtNorm rsqrt_norm(std::uint64_t X) noexcept { return rsqrt_norm_inline(X); }
+
+InvSqrt inv_sqrt_q32(std::uint64_t X) noexcept {
+  const fx::MantExp m = fx::rsqrt(X == 0 ? 1u : X, 32);
+  return InvSqrt{static_cast<std::int64_t>(m.mant), static_cast<int>(m.exp) + 45};
+}
+
+
 TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept {
   using detail::mul32x32;
   using detail::rshift_round;
@@ -79,32 +93,45 @@ TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx
                           static_cast<std::uint64_t>(mul32x32(vy.raw, vy.raw));  // Q32, < 2^63
   const auto vmin2 = static_cast<std::uint64_t>(mul32x32(cfg_.v_min.raw, cfg_.v_min.raw));
   const bool moving = X >= vmin2 && X > 0;
-  const RsqrtNorm inv = rsqrt_norm(moving ? X : vmin2);  // the low-speed rule divides by v_min
-  const auto y = static_cast<std::int32_t>(inv.y);      // < 2^31
+  const RsqrtNorm inv = rsqrt_norm_inline(moving ? X : vmin2);  // the low-speed rule divides by v_min
+  const auto y = static_cast<std::int32_t>(inv.y);             // < 2^31
   std::uint8_t flags = 0;
   fx::Vel v = cfg_.v_min;
   if (moving) {
     // c = vx / v = vx y 2^(half - 16) in Q30 = vx y 2^(half - 32). With vx scaled by
     // 2^(half - 1) first (|vx| 2^half <= sqrt(X 2^sh) < 2^32: fits int32 after the -1),
-    // the product needs only the constant shift 31.
+    // the product needs only the constant shift 31. No saturation: |c| <= 2^30 (1 +
+    // 2^-25) + 1/2 < 2^31 (the relative error of y is at most 2^-25, rsqrt_norm).
     const int h = inv.half;
     const std::int32_t vxn = h >= 1 ? static_cast<std::int32_t>(static_cast<std::uint32_t>(vx.raw) << (h - 1)) : vx.raw >> 1;
     const std::int32_t vyn = h >= 1 ? static_cast<std::int32_t>(static_cast<std::uint32_t>(vy.raw) << (h - 1)) : vy.raw >> 1;
-    c_ = fx::Unit::from_raw(fx::sat32(rshift_round(mul32x32(vxn, y), 31)));
-    s_ = fx::Unit::from_raw(fx::sat32(rshift_round(mul32x32(vyn, y), 31)));
+    c_ = fx::Unit::from_raw(round31_fits(mul32x32(vxn, y)));
+    s_ = fx::Unit::from_raw(round31_fits(mul32x32(vyn, y)));
     v = fx::Vel::from_raw(fx::sat32(rshift_round(mul32x32(c_.raw, vx.raw) + mul32x32(s_.raw, vy.raw), 30)));
   } else {
     flags = static_cast<std::uint8_t>(flags | kLowSpeed);
   }
   fx::Accel vdot = fx::Accel::from_raw(fx::sat32(rshift_round(mul32x32(c_.raw, u.raw) + mul32x32(s_.raw, w.raw), 30)));
   // omega = (c w - s u) / v: the lateral acceleration in Q46, narrowed to Q24, times
-  // y 2^(half - 16) / 2^30, to Q24 (fx::Rate): a24 y / 2^(46 - half).
+  // y 2^(half - 16) / 2^30, to Q24 (fx::Rate): a24 y / 2^k, k = 46 - half in [15, 46].
   static_assert(fx::Rate::frac_bits == 24, "the shifts below assume a Q7.24 turn rate");
   const std::int64_t lat = mul32x32(c_.raw, w.raw) - mul32x32(s_.raw, u.raw);  // Q46, |lat| < 2^62
   const std::int64_t a24 = rshift_round(lat, 22);
+  const int k = 46 - inv.half;
   std::int32_t om_raw = 0;
   if (a24 >= INT32_MIN && a24 <= INT32_MAX) {
-    om_raw = fx::sat32(rshift_round(mul32x32(static_cast<std::int32_t>(a24), y), 46 - inv.half));
+    // fx::opaque: a24 is known to fit int32 here, and without it GCC multiplies the
+    // 64-bit a24 (three multiplies) instead of one SMULL of the narrowed value.
+    const std::int64_t p = mul32x32(fx::opaque(static_cast<std::int32_t>(a24)), y);  // |p| < 2^62
+    if (k > 32) {
+      // floor((floor(p / 2^32) + 2^(k - 33)) / 2^(k - 32)) = floor((p + 2^(k - 1)) / 2^k):
+      // the same once-rounded value from the high word alone (|p / 2^32| < 2^30: no
+      // overflow, and the quotient fits: no saturation).
+      const auto hi = static_cast<std::int32_t>(p >> 32);
+      om_raw = (hi + (std::int32_t{1} << (k - 33))) >> (k - 32);
+    } else {
+      om_raw = fx::sat32((p + (std::int64_t{1} << (k - 1))) >> k);  // |p| + 2^(k-1) < 2^63
+    }
   } else {  // |a_lat| >= 128 units/s^2: the exact 64x32-bit product
     om_raw = fx::sat32(detail::mul_shift_u32(lat, inv.y, 68 - inv.half));
   }

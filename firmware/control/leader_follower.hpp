@@ -49,7 +49,7 @@ class LeaderFollowerLaw {
   /// u for one axis from this vehicle's deviation `self` (position and the rate the
   /// law uses), the lead's deviation `lead` at the same tick, and the reference
   /// acceleration a_r. Never fails; saturates only the result.
-  [[nodiscard]] constexpr fx::Accel step(fx::Accel a_r, AxisDev self, AxisDev lead) const noexcept {
+  [[nodiscard]] constexpr FX_INLINE fx::Accel step(fx::Accel a_r, AxisDev self, AxisDev lead) const noexcept {
     using detail::mul32x32;
     std::int64_t acc = static_cast<std::int64_t>(static_cast<std::uint64_t>(static_cast<std::int64_t>(a_r.raw)) << 16);
     acc += mul32x32(c_.kp.raw, lead.p.raw);

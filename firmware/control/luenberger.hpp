@@ -53,14 +53,14 @@ class LuenbergerObserver {
   }
   /// Current estimates (valid for this period, before update()): deviation and its rate.
   [[nodiscard]] constexpr fx::Dist deviation() const noexcept { return fx::Dist::from_raw(detail::narrow(d_, 16)); }
-  [[nodiscard]] constexpr fx::Vel rate() const noexcept { return fx::Vel::from_raw(detail::narrow(v_, 16)); }
+  [[nodiscard]] constexpr FX_INLINE fx::Vel rate() const noexcept { return fx::Vel::from_raw(detail::narrow(v_, 16)); }
   /// The states with 32 fraction bits (tests).
   [[nodiscard]] constexpr std::int64_t deviation_q32() const noexcept { return d_; }
   [[nodiscard]] constexpr std::int64_t rate_q32() const noexcept { return v_; }
 
   /// Advance one period with the measured deviation d and the applied input relative to
   /// the reference, u - a_r. Never fails; saturates the innovation.
-  constexpr void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev) noexcept {
+  constexpr FX_INLINE void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
     // Each increment is below 2^62 in magnitude (32x32 products, shifted); the states

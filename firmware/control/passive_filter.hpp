@@ -48,7 +48,7 @@ class PassiveFilter {
   /// Filter this period's deviation sample d after the slot moved by `slot_step` (Q32
   /// units, S_k - S_{k-1}) and return the (absolute) rate estimate. Never fails;
   /// saturates.
-  constexpr fx::Vel step(const PassiveCoef& c, fx::Dist d, std::int64_t slot_step, fx::Accel a_r) noexcept {
+  constexpr FX_INLINE fx::Vel step(const PassiveCoef& c, fx::Dist d, std::int64_t slot_step, fx::Accel a_r) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
     // The state's updates saturate (any input, e.g. a slot that jumps by 2^63, stays

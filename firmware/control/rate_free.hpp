@@ -38,7 +38,7 @@ class RateFreeLaw {
 
   /// u for this period from the own deviation dx and a_r; advances beta.
   /// Never fails; saturates.
-  constexpr fx::Accel step(const RateFreeCoef& c, fx::Dist dx, fx::Accel a_r) noexcept {
+  constexpr FX_INLINE fx::Accel step(const RateFreeCoef& c, fx::Dist dx, fx::Accel a_r) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
     const std::int32_t b20 = detail::narrow(beta_, 12);                                  // Q20

@@ -5,6 +5,7 @@ namespace fc {
 
 ConfigError ControllerConfig::validate() const noexcept {
   if (static_cast<std::uint8_t>(law) > 1 || static_cast<std::uint8_t>(rate_source) > 2) return ConfigError::BadEnum;
+  if (!variant_enabled(law, rate_source)) return ConfigError::NotBuilt;
   if (rate_hz < 1 || rate_hz > 10000) return ConfigError::RateOutOfRange;
   if (period.raw <= 0) return ConfigError::BadPeriod;
   if (transform.a_max.raw <= 0 || transform.omega_max.raw <= 0 || transform.v_min.raw <= 0) return ConfigError::BadLimits;
@@ -38,7 +39,7 @@ ConfigError VehicleController::configure(const ControllerConfig& cfg, const Cont
   tf_ = FlatnessTransform(cfg.transform);
   law_ = cfg.law;
   rate_source_ = cfg.rate_source;
-  configured_ = true;
+  variant_ = variant_of(cfg.law, cfg.rate_source);
   reset(init);
   return ConfigError::Ok;
 }
@@ -54,52 +55,48 @@ void VehicleController::reset(const ControllerInit& init) noexcept {
   started_ = false;
 }
 
-FX_INLINE inline VehicleController::Axis VehicleController::axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel,
-                                                    AxisDev lead) noexcept {
+template <Law L, RateSource RS>
+FX_INLINE inline VehicleController::Axis VehicleController::axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos,
+                                                                    fx::Vel vel, AxisDev lead) noexcept {
   const fx::Dist d = fx::delta<16>(pos, s.p);  // the one absolute subtraction
   fx::Vel dv{}, rate{};
-  switch (rate_source_) {
-    case RateSource::Measured:
-      rate = vel;
-      dv = vel - s.v;
-      break;
-    case RateSource::Luenberger:
-      if (!started_) obs_[a].reset(d + init_off_[a], init_v_[a] - s.v);
-      dv = obs_[a].rate();
-      rate = s.v + dv;
-      break;
-    case RateSource::PassiveFilter: {
-      std::int64_t moved = 0;
-      if (!started_) {
-        pf_[a].reset(d + init_off_[a]);
-      } else {
-        moved = static_cast<std::int64_t>(static_cast<std::uint64_t>(s.p.raw) - static_cast<std::uint64_t>(slot_last_[a].raw));
-      }
-      rate = pf_[a].step(pf_coef_, d, moved, s.a);
-      dv = rate - s.v;
-      break;
+  if constexpr (RS == RateSource::Measured) {
+    rate = vel;
+    dv = vel - s.v;
+  } else if constexpr (RS == RateSource::Luenberger) {
+    if (!started_) obs_[a].reset(d + init_off_[a], init_v_[a] - s.v);
+    dv = obs_[a].rate();
+    rate = s.v + dv;
+  } else {
+    std::int64_t moved = 0;
+    if (!started_) {
+      pf_[a].reset(d + init_off_[a]);
+    } else {
+      moved = static_cast<std::int64_t>(static_cast<std::uint64_t>(s.p.raw) - static_cast<std::uint64_t>(slot_last_[a].raw));
     }
+    slot_last_[a] = s.p;
+    rate = pf_[a].step(pf_coef_, d, moved, s.a);
+    dv = rate - s.v;
   }
-  slot_last_[a] = s.p;
   const AxisDev self{d, dv};
-  const fx::Accel cmd = law_ == Law::LeaderFollower ? lf_.step(s.a, self, lead) : rf_[a].step(rf_coef_, d, s.a);
+  fx::Accel cmd;
+  if constexpr (L == Law::LeaderFollower) {
+    cmd = lf_.step(s.a, self, lead);
+  } else {
+    cmd = rf_[a].step(rf_coef_, d, s.a);
+  }
   return Axis{self, rate, cmd};
 }
 
-ControllerOutput VehicleController::step(const ControllerInput& in) noexcept {
-  if (!configured_) {
-    ControllerOutput out;
-    out.tick = in.tick;
-    out.flags = kUnconfigured;
-    return out;
-  }
-  const Axis x = axis_step(0, in.slot.axis[0], in.x, in.vx, AxisDev{in.lead.dx, in.lead.dvx});
-  const Axis y = axis_step(1, in.slot.axis[1], in.y, in.vy, AxisDev{in.lead.dy, in.lead.dvy});
+template <Law L, RateSource RS>
+ControllerOutput VehicleController::step_as(const ControllerInput& in) noexcept {
+  const Axis x = axis_step<L, RS>(0, in.slot.axis[0], in.x, in.vx, AxisDev{in.lead.dx, in.lead.dvx});
+  const Axis y = axis_step<L, RS>(1, in.slot.axis[1], in.y, in.vy, AxisDev{in.lead.dy, in.lead.dvy});
   started_ = true;
 
   const TransformResult tr = tf_.step(x.cmd, y.cmd, x.rate, y.rate);
 
-  if (rate_source_ == RateSource::Luenberger) {
+  if constexpr (RS == RateSource::Luenberger) {
     fx::Accel ue = x.cmd, we = y.cmd;
     if ((tr.flags & (kAccelLimited | kOmegaLimited)) != 0) FlatnessTransform::effective_input(tr, ue, we);
     obs_[0].update(obs_coef_, x.self.p, ue - in.slot.axis[0].a);
@@ -108,6 +105,43 @@ ControllerOutput VehicleController::step(const ControllerInput& in) noexcept {
   // Every field given: no zero-initialisation of the result first (a memset per call).
   return ControllerOutput{in.tick, tr.v_dot, tr.omega, x.cmd, y.cmd, Deviation{x.self.p, y.self.p, x.self.v, y.self.v},
                           tr.flags};
+}
+
+ControllerOutput VehicleController::step(const ControllerInput& in) noexcept {
+  // One instance of the period per variant (law x rate source), chosen once per call:
+  // inside it every branch on the configuration is gone at compile time.
+  switch (variant_) {
+    case variant_of(Law::LeaderFollower, RateSource::Measured):
+      if constexpr (variant_enabled(Law::LeaderFollower, RateSource::Measured))
+        return step_as<Law::LeaderFollower, RateSource::Measured>(in);
+      break;
+    case variant_of(Law::LeaderFollower, RateSource::Luenberger):
+      if constexpr (variant_enabled(Law::LeaderFollower, RateSource::Luenberger))
+        return step_as<Law::LeaderFollower, RateSource::Luenberger>(in);
+      break;
+    case variant_of(Law::LeaderFollower, RateSource::PassiveFilter):
+      if constexpr (variant_enabled(Law::LeaderFollower, RateSource::PassiveFilter))
+        return step_as<Law::LeaderFollower, RateSource::PassiveFilter>(in);
+      break;
+    case variant_of(Law::RateFree, RateSource::Measured):
+      if constexpr (variant_enabled(Law::RateFree, RateSource::Measured))
+        return step_as<Law::RateFree, RateSource::Measured>(in);
+      break;
+    case variant_of(Law::RateFree, RateSource::Luenberger):
+      if constexpr (variant_enabled(Law::RateFree, RateSource::Luenberger))
+        return step_as<Law::RateFree, RateSource::Luenberger>(in);
+      break;
+    case variant_of(Law::RateFree, RateSource::PassiveFilter):
+      if constexpr (variant_enabled(Law::RateFree, RateSource::PassiveFilter))
+        return step_as<Law::RateFree, RateSource::PassiveFilter>(in);
+      break;
+    default:
+      break;
+  }
+  ControllerOutput out;
+  out.tick = in.tick;
+  out.flags = kUnconfigured;
+  return out;
 }
 
 }  // namespace fc

@@ -54,7 +54,23 @@ enum class ConfigError : std::uint8_t {
   BadRateFree,        ///< fb not in (0, 1) (only checked when used)
   BadPeriod,          ///< period <= 0
   BadGains,           ///< a leader-follower gain or kp + cp, kv + cv beyond +-2^12
+  NotBuilt,           ///< this law x rate source was left out of the build (FC_CONTROLLER_VARIANTS)
 };
+
+/// The law x rate-source combinations compiled into step(), as a bit mask over
+/// variant_of(law, rate_source) (bit 3 l + r): by default all six. A build that flies
+/// one configuration (the board image, docs/board.md) defines FC_CONTROLLER_VARIANTS to
+/// its bit and pays flash for that instance of the period only; configure() rejects the
+/// others with ConfigError::NotBuilt.
+#ifndef FC_CONTROLLER_VARIANTS
+#define FC_CONTROLLER_VARIANTS 0x3Fu
+#endif
+[[nodiscard]] constexpr std::uint8_t variant_of(Law l, RateSource r) noexcept {
+  return static_cast<std::uint8_t>(3u * static_cast<std::uint8_t>(l) + static_cast<std::uint8_t>(r));
+}
+[[nodiscard]] constexpr bool variant_enabled(Law l, RateSource r) noexcept {
+  return ((static_cast<unsigned>(FC_CONTROLLER_VARIANTS) >> variant_of(l, r)) & 1u) != 0;
+}
 
 /// Everything a vehicle's controller needs, as fixed-point values. Produced on the host
 /// by design::make_controller_config (all discretisation is done there).
@@ -118,7 +134,7 @@ class VehicleController {
   /// One control period (see the header comment). Never fails.
   ControllerOutput step(const ControllerInput& in) noexcept;
 
-  [[nodiscard]] bool configured() const noexcept { return configured_; }
+  [[nodiscard]] bool configured() const noexcept { return variant_ != kNoVariant; }
   [[nodiscard]] Law law() const noexcept { return law_; }
   [[nodiscard]] RateSource rate_source() const noexcept { return rate_source_; }
   [[nodiscard]] const LuenbergerObserver& observer(int axis) const noexcept { return obs_[axis & 1]; }
@@ -131,7 +147,12 @@ class VehicleController {
     fx::Vel rate;
     fx::Accel cmd;
   };
+  static constexpr std::uint8_t kNoVariant = 0xFF;
+  template <Law L, RateSource RS>
   FX_INLINE Axis axis_step(std::size_t a, const SlotAxis& s, fx::Pos pos, fx::Vel vel, AxisDev lead) noexcept;
+  /// step() of one variant: every configuration branch resolved at compile time.
+  template <Law L, RateSource RS>
+  ControllerOutput step_as(const ControllerInput& in) noexcept;
 
   LeaderFollowerLaw lf_{};
   LuenbergerCoef obs_coef_{};
@@ -146,7 +167,7 @@ class VehicleController {
   std::array<fx::Vel, 2> init_v_{};            // obs_v of the init
   Law law_{Law::LeaderFollower};
   RateSource rate_source_{RateSource::Measured};
-  bool configured_{false};
+  std::uint8_t variant_{kNoVariant};           // variant_of(law_, rate_source_); kNoVariant until configured
   bool started_{false};
 };
 

@@ -24,6 +24,7 @@
 #include <compare>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 /// Forced inlining of the one-line operations of the hot path: at -Os (the target
 /// builds) GCC otherwise keeps many of them as calls, which costs more than the code it
@@ -31,6 +32,15 @@
 #define FX_INLINE __attribute__((always_inline))
 
 namespace fx {
+
+/// The value itself, hidden from the optimiser (an empty asm that "may change" it): GCC
+/// then cannot use what it knows of the value's range, e.g. widen a narrowed int64 back
+/// and multiply 64 x 32 where one 32 x 32 multiply was written. No instruction.
+template <typename T>
+[[nodiscard]] constexpr FX_INLINE T opaque(T v) noexcept {
+  if (!std::is_constant_evaluated()) __asm__("" : "+r"(v));
+  return v;
+}
 
 // ---------------------------------------------------------------- saturation helpers
 

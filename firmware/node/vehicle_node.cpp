@@ -1,6 +1,8 @@
 // VehicleNode: see vehicle_node.hpp and docs/node.md.
 #include "node/vehicle_node.hpp"
 
+#include "protocol/state_dev.hpp"
+
 #include "protocol/ids.hpp"
 #include "protocol/reference.hpp"
 
@@ -156,12 +158,14 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
         ++counters_.ignored;
         return;
       }
-      const proto::StateDevResult d = proto::decode_state_dev(f, cfg_.scale);  // by value: no zeroing first
-      if (d.status != proto::DecodeStatus::ok) {
-        rejects_.bump(proto::reject_reason(d.status));
+      // The header is checked above (identifier, kind, length, data frame): the payload
+      // only, in place (proto::wire, inline).
+      proto::StateDev m;
+      const proto::DecodeStatus ds = proto::wire::unpack_state_dev(f, cfg_.scale, m);
+      if (ds != proto::DecodeStatus::ok) {
+        rejects_.bump(proto::reject_reason(ds));
         return;
       }
-      const proto::StateDev& m = d.msg;
       // The counter is the low 4 bits of the sender's tick of the sample. Age 15 is
       // read as "one tick ahead" (the sender saw the SYNC first), not as old.
       std::uint32_t age = (now - m.seq) & (proto::seq_modulus - 1u);
@@ -293,10 +297,17 @@ void VehicleNode::run_law(std::uint32_t now) noexcept {
 
 void VehicleNode::publish_state(std::uint32_t now) noexcept {
   const fc::Deviation& p = report_.control.publish;
-  const proto::EncodeResult r = proto::encode_state_dev(
-      cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
-  if (r.clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
-  report_.published = send(r);
+  // Packed in place into the node's transmit buffer (cfg_.id is a checked vehicle number).
+  const std::uint8_t clamped = proto::wire::pack_state_dev(
+      tx_, cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
+  if (clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
+  if (bus_.send(tx_) != hal::CanStatus::ok) {
+    ++counters_.tx_failures;
+    report_.published = false;
+    return;
+  }
+  ++counters_.tx_frames;
+  report_.published = true;
 }
 
 proto::Status VehicleNode::status_message() const noexcept {

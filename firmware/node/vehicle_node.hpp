@@ -182,6 +182,7 @@ class VehicleNode {
 
   hal::PositionSample sample_{};
   hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call)
+  hal::CanFrame tx_{};               // STATE_DEV transmit buffer, packed in place each period
   hal::PositionSample rx_sample_{};  // sensor read buffer (likewise)
   Deviation target_{};               // the lead source's deviation before blending
   Deviation hold_dev_{};

@@ -6,6 +6,7 @@
 
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/state_dev.hpp"
 
 namespace proto {
 namespace {
@@ -163,49 +164,18 @@ DecodeStatus decode(const hal::CanFrame& f, Sync& out) noexcept {
 
 // ---------------------------------------------------------------- STATE_DEV
 //
-// The hot path of every period (one decode per lead frame, one encode per period), so
-// the payload is handled as two little-endian 32-bit words with constant shifts and
-// masks: lo = dx | dy << 15 | (dvx & 3) << 30, hi = dvx >> 2 | dvy << 13 | seq << 28,
-// which is the documented bit layout (bits 0..63). Same frames as the generic packing
-// (tests/unit/protocol compare both for every code).
-
-namespace {
-
-static_assert(std::endian::native == std::endian::little, "STATE_DEV word packing assumes a little-endian CPU");
-
-constexpr std::uint32_t kDevMask = (1u << dev_bits) - 1u;
-
-/// A 15-bit field as int32 (two's complement, sign-extended).
-constexpr std::int32_t sext15(std::uint32_t v) noexcept {
-  return static_cast<std::int32_t>((v & kDevMask) ^ 0x4000u) - 0x4000;
-}
-
-}  // namespace
+// The hot path of every period: the layout lives in protocol/state_dev.hpp (inline,
+// two 32-bit words); these are its checked, by-value entry points.
 
 EncodeResult encode_state_dev(std::uint8_t vehicle, std::uint8_t seq, fx::Dist dx, fx::Dist dy, fx::Vel dvx, fx::Vel dvy,
                               bool has_velocity, DevScale sc) noexcept {
+  EncodeResult r;
   if (vehicle < min_vehicle || vehicle > max_vehicle) {
-    EncodeResult r;
     r.status = EncodeStatus::bad_node;
     return r;
   }
-  std::uint8_t clamped = 0;
-  const auto cx = static_cast<std::uint32_t>(to_code(dx.raw, sc.pos_frac(), dev_limit, 1u, clamped));
-  const auto cy = static_cast<std::uint32_t>(to_code(dy.raw, sc.pos_frac(), dev_limit, 2u, clamped));
-  std::uint32_t cvx = static_cast<std::uint32_t>(-dev_limit - 1), cvy = cvx;  // "not available"
-  if (has_velocity) {
-    cvx = static_cast<std::uint32_t>(to_code(dvx.raw, sc.vel_frac(), dev_limit, 4u, clamped));
-    cvy = static_cast<std::uint32_t>(to_code(dvy.raw, sc.vel_frac(), dev_limit, 8u, clamped));
-  }
-  const std::uint32_t lo = (cx & kDevMask) | ((cy & kDevMask) << 15) | ((cvx & 3u) << 30);
-  const std::uint32_t hi = ((cvx & kDevMask) >> 2) | ((cvy & kDevMask) << 13) |
-                           (static_cast<std::uint32_t>(seq_of(seq)) << 28);
-  // Every field given, the payload from the two words: no zero-initialisation first (at
-  // -Os GCC zeroes even a 16-byte struct with a memset call).
-  return EncodeResult{hal::CanFrame{(static_cast<std::uint32_t>(Kind::state_dev) << node_bits) | vehicle,
-                                    frame_length(Kind::state_dev), false, false,
-                                    std::bit_cast<std::array<std::uint8_t, 8>>(std::array<std::uint32_t, 2>{lo, hi})},
-                      EncodeStatus::ok, clamped};
+  r.clamped = wire::pack_state_dev(r.frame, vehicle, seq, dx, dy, dvx, dvy, has_velocity, sc);
+  return r;
 }
 
 EncodeResult encode(const StateDev& m, DevScale sc) noexcept {
@@ -213,34 +183,17 @@ EncodeResult encode(const StateDev& m, DevScale sc) noexcept {
 }
 
 StateDevResult decode_state_dev(const hal::CanFrame& f, DevScale sc) noexcept {
-  constexpr std::uint32_t kId0 = static_cast<std::uint32_t>(Kind::state_dev) << node_bits;
-  // Fast acceptance of a well-formed STATE_DEV (standard id of this kind, node 1..63,
-  // 8 bytes); anything else gets check_frame's exact reason.
-  const std::uint32_t node = f.id - kId0;
-  if (f.extended || f.remote || node < min_vehicle || node > max_vehicle || f.len != frame_length(Kind::state_dev)) {
+  StateDevResult r;
+  if (!wire::is_state_dev_frame(f)) {
+    // anything else gets check_frame's exact reason
     const DecodeStatus s = check_frame(f, Kind::state_dev);
-    return StateDevResult{s != DecodeStatus::ok ? s : DecodeStatus::unknown_id, {}};
+    r.status = s != DecodeStatus::ok ? s : DecodeStatus::unknown_id;
+    return r;
   }
-  const auto words = std::bit_cast<std::array<std::uint32_t, 2>>(f.data);
-  const std::uint32_t lo = words[0], hi = words[1];
-  const std::int32_t na = -dev_limit - 1;
-  const std::int32_t cx = sext15(lo);
-  const std::int32_t cy = sext15(lo >> 15);
-  const std::int32_t cvx = sext15((lo >> 30) | (hi << 2));
-  const std::int32_t cvy = sext15(hi >> 13);
-  if (cx == na || cy == na) return StateDevResult{DecodeStatus::out_of_range, {}};  // position is mandatory
-  if ((cvx == na) != (cvy == na)) return StateDevResult{DecodeStatus::out_of_range, {}};
-  const bool has_v = cvx != na;
-  // |code| == dev_limit per field (the sender clamped), as a bit each.
-  const auto lim = [](std::int32_t c, unsigned bit) { return (c < 0 ? -c : c) == dev_limit ? bit : 0u; };
-  const auto at_limit_bits =
-      static_cast<std::uint8_t>(lim(cx, 1u) | lim(cy, 2u) | (has_v ? lim(cvx, 4u) | lim(cvy, 8u) : 0u));
-  return StateDevResult{DecodeStatus::ok,
-                        StateDev{static_cast<std::uint8_t>(node), static_cast<std::uint8_t>(hi >> 28),
-                                 fx::Dist::from_raw(from_code(cx, sc.pos_frac())),
-                                 fx::Dist::from_raw(from_code(cy, sc.pos_frac())),
-                                 fx::Vel::from_raw(has_v ? from_code(cvx, sc.vel_frac()) : 0),
-                                 fx::Vel::from_raw(has_v ? from_code(cvy, sc.vel_frac()) : 0), has_v, at_limit_bits}};
+  StateDev m;
+  r.status = wire::unpack_state_dev(f, sc, m);
+  if (r.status == DecodeStatus::ok) r.msg = m;
+  return r;
 }
 
 DecodeStatus decode(const hal::CanFrame& f, StateDev& out, DevScale sc) noexcept {

@@ -10,6 +10,8 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(FORMATION_BOARD_STACK_SIZE 2048 CACHE STRING "bytes reserved for the STM32F405 image's stack")
 set(FORMATION_BOARD_QEMU_PERIODS 100 CACHE STRING "control periods the QEMU smoke image runs")
+set(FORMATION_BOARD_CONTROLLER_VARIANTS 0x1 CACHE STRING
+  "controller variants built into the board image (bit 3 law + rate source; 0x1 = leader-follower, measured)")
 set(_board_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(_board_ld ${_board_dir}/stm32f405.ld)
 
@@ -35,8 +37,11 @@ function(formation_board_image name)
   set_target_properties(${name} PROPERTIES SUFFIX ".elf")
   target_include_directories(${name} PRIVATE ${_board_dir} ${CMAKE_SOURCE_DIR}/firmware
     ${CMAKE_SOURCE_DIR}/hal/stm32f4/include)
+  # The board flies one law and rate source (board_config.hpp: leader-follower, measured
+  # rates): only that instance of the controller's period is built (FC_CONTROLLER_VARIANTS,
+  # control/vehicle_controller.hpp; bit variant_of(law, rate_source)).
   target_compile_definitions(${name} PRIVATE FORMATION_TARGET_BUILD=1 FORMATION_FX_CORDIC_UNROLL=${_cordic}
-    ${B_DEFINITIONS})
+    FC_CONTROLLER_VARIANTS=${FORMATION_BOARD_CONTROLLER_VARIANTS} ${B_DEFINITIONS})
   target_compile_options(${name} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-flto>)
   target_link_libraries(${name} PRIVATE formation_hal_api formation_firmware_flags)
   target_link_options(${name} PRIVATE -T${_board_ld} --specs=nano.specs -nostartfiles

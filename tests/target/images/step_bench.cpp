@@ -38,6 +38,7 @@
 #include "node/vehicle_node.hpp"
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/state_dev.hpp"
 #include "step_float.hpp"
 #include "target.hpp"
 
@@ -121,6 +122,7 @@ Parts g_parts;
 
 fc::Deviation g_lead;      // the lead's deviation of this step
 hal::CanFrame g_rx_frame;  // the receive buffer (static, as a node keeps it: no zeroing per step)
+hal::CanFrame g_tx_frame;  // the transmit buffer (likewise)
 
 // Written as the node writes its period: every struct built with all its fields (no
 // zero-initialisation first, which GCC turns into a memset call at -Os).
@@ -137,13 +139,13 @@ template <bool kParts>
   fc::Deviation& lead = g_lead;  // static, like the node's member (no zeroing per call)
   lead.dx = lead.dy = fx::Dist::from_raw(0);  // field by field: a Deviation{} is a memset at -Os
   lead.dvx = lead.dvy = fx::Vel::from_raw(0);
-  if (port.receive(g_rx_frame) == hal::CanStatus::ok) {
-    const proto::StateDevResult d = proto::decode_state_dev(g_rx_frame, kScale);
-    if (d.status == proto::DecodeStatus::ok && d.msg.vehicle == kLead) {
-      std::uint32_t age = (tick - d.msg.seq) & (proto::seq_modulus - 1u);
+  if (port.receive(g_rx_frame) == hal::CanStatus::ok && proto::wire::is_state_dev_frame(g_rx_frame)) {
+    proto::StateDev f;  // unpacked in place, as the node does (proto::wire)
+    if (proto::wire::unpack_state_dev(g_rx_frame, kScale, f) == proto::DecodeStatus::ok && f.vehicle == kLead) {
+      std::uint32_t age = (tick - f.seq) & (proto::seq_modulus - 1u);
       if (age == proto::seq_modulus - 1u) age = 0;
       if (age <= kLeadMaxAge) {
-        lead = fc::Deviation{d.msg.dx, d.msg.dy, d.msg.dvx, d.msg.dvy};
+        lead = fc::Deviation{f.dx, f.dy, f.dvx, f.dvy};
         if (age != 0) lead = fc::extrapolate(lead, age, b.cfg.period);
       }
     }
@@ -157,10 +159,11 @@ template <bool kParts>
     g_parts.ctrl.add(target::instr_end(t));
     t = target::instr_begin();
   }
-  const proto::EncodeResult r =
-      proto::encode_state_dev(kSelf, static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u)), out.publish.dx,
-                              out.publish.dy, out.publish.dvx, out.publish.dvy, true, kScale);
-  if (r.ok()) static_cast<void>(port.send(r.frame));
+  // Packed in place into a static transmit buffer, as the node does (proto::wire).
+  static_cast<void>(proto::wire::pack_state_dev(g_tx_frame, kSelf, static_cast<std::uint8_t>(tick & (proto::seq_modulus - 1u)),
+                                                out.publish.dx, out.publish.dy, out.publish.dvx, out.publish.dvy, true,
+                                                kScale));
+  static_cast<void>(port.send(g_tx_frame));
   if constexpr (kParts) g_parts.tx.add(target::instr_end(t));
   return out;
 }
