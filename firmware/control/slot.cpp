@@ -1,6 +1,8 @@
 // Slot trajectory: see slot.hpp and docs/control.md, "Slot trajectory".
 #include "control/slot.hpp"
 
+#include <cstddef>
+
 namespace fc {
 
 namespace {
@@ -42,15 +44,108 @@ void SlotTrajectory::evaluate(std::size_t i, Axis& a, std::uint32_t n) const noe
   a.w = add96(round_fix96(mul128(k.v, ref_->rate_hz)), mul96(a.h2r, n));    // W(n) = R V + 2 H R n, modulo 2^96
 }
 
+// The next tick: S += dS, dS += 2H, W += 2HR, modulo 2^128 (2^96), in place. On
+// Cortex-M the words go through load/store-multiple and one add-with-carry chain each
+// (GCC neither chains the carry through 32-bit words nor keeps these structs in
+// registers): 18 instructions per axis on ARMv7-M, 44 on ARMv6-M, against ~45 and ~250
+// for the portable form, which is the same arithmetic (host, compile time, tests).
+void SlotTrajectory::advance(Axis& a) noexcept {
+  static_assert(offsetof(Axis, h2) == 0 && offsetof(Axis, s) == 16 && offsetof(Axis, ds) == 32 &&
+                    offsetof(Axis, w) == 48 && offsetof(Axis, h2r) == 60,
+                "the assembly below assumes this layout of SlotTrajectory::Axis");
+#if defined(__ARM_ARCH_7M__) || defined(__ARM_ARCH_7EM__)
+  std::uint32_t* p = &a.h2.w0;
+  __asm__ volatile(
+      "add    ip, %[p], #16\n\t"
+      "ldmia  ip, {r0-r7}\n\t"              // r0-r3 = S, r4-r7 = dS
+      "adds   r0, r0, r4\n\t"
+      "adcs   r1, r1, r5\n\t"
+      "adcs   r2, r2, r6\n\t"
+      "adc    r3, r3, r7\n\t"
+      "stmia  ip!, {r0-r3}\n\t"             // S += dS; ip = &dS
+      "ldmia  %[p], {r0-r3}\n\t"            // 2H
+      "adds   r4, r4, r0\n\t"
+      "adcs   r5, r5, r1\n\t"
+      "adcs   r6, r6, r2\n\t"
+      "adc    r7, r7, r3\n\t"
+      "stmia  ip!, {r4-r7}\n\t"             // dS += 2H; ip = &W
+      "ldmia  ip, {r0-r5}\n\t"              // r0-r2 = W, r3-r5 = 2HR
+      "adds   r0, r0, r3\n\t"
+      "adcs   r1, r1, r4\n\t"
+      "adc    r2, r2, r5\n\t"
+      "stmia  ip, {r0-r2}\n\t"              // W += 2HR
+      :
+      : [p] "r"(p)
+      : "r0", "r1", "r2", "r3", "r4", "r5", "r6", "r7", "ip", "cc", "memory");
+#elif defined(__ARM_ARCH_6M__)
+  std::uint32_t* p = &a.h2.w0;
+  __asm__ volatile(
+      ".syntax unified\n\t"  // GCC hands Thumb-1 inline assembly over in divided syntax
+      // S += dS (words at 16.., 32..)
+      "ldr    r0, [%[p], #16]\n\t"
+      "ldr    r1, [%[p], #32]\n\t"
+      "adds   r0, r0, r1\n\t"
+      "str    r0, [%[p], #16]\n\t"
+      "ldr    r0, [%[p], #20]\n\t"
+      "ldr    r1, [%[p], #36]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #20]\n\t"
+      "ldr    r0, [%[p], #24]\n\t"
+      "ldr    r1, [%[p], #40]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #24]\n\t"
+      "ldr    r0, [%[p], #28]\n\t"
+      "ldr    r1, [%[p], #44]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #28]\n\t"
+      // dS += 2H (words at 32.., 0..)
+      "ldr    r0, [%[p], #32]\n\t"
+      "ldr    r1, [%[p], #0]\n\t"
+      "adds   r0, r0, r1\n\t"
+      "str    r0, [%[p], #32]\n\t"
+      "ldr    r0, [%[p], #36]\n\t"
+      "ldr    r1, [%[p], #4]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #36]\n\t"
+      "ldr    r0, [%[p], #40]\n\t"
+      "ldr    r1, [%[p], #8]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #40]\n\t"
+      "ldr    r0, [%[p], #44]\n\t"
+      "ldr    r1, [%[p], #12]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #44]\n\t"
+      // W += 2HR (words at 48.., 60..)
+      "ldr    r0, [%[p], #48]\n\t"
+      "ldr    r1, [%[p], #60]\n\t"
+      "adds   r0, r0, r1\n\t"
+      "str    r0, [%[p], #48]\n\t"
+      "ldr    r0, [%[p], #52]\n\t"
+      "ldr    r1, [%[p], #64]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #52]\n\t"
+      "ldr    r0, [%[p], #56]\n\t"
+      "ldr    r1, [%[p], #68]\n\t"
+      "adcs   r0, r1\n\t"
+      "str    r0, [%[p], #56]\n\t"
+      ".syntax divided\n\t"
+      :
+      : [p] "l"(p)
+      : "r0", "r1", "cc", "memory");
+#else
+  a.s = add128(a.s, a.ds);
+  a.ds = add128(a.ds, a.h2);
+  a.w = add96(a.w, a.h2r);
+#endif
+}
+
 SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
   const bool next = have_ && n == n_ + 1u && n != 0u;  // tick 0 (also after the wrap): closed form
   const bool same = have_ && n == n_;
   for (std::size_t i = 0; i < 2; ++i) {
     Axis& a = ax_[i];
     if (next) {
-      a.s = add128(a.s, a.ds);
-      a.ds = add128(a.ds, a.h2);
-      a.w = add96(a.w, a.h2r);
+      advance(a);
     } else if (!same) {
       evaluate(i, a, n);
     }

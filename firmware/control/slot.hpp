@@ -188,6 +188,8 @@ class SlotTrajectory {
     Fix96 h2r;               // 2 H R: the increment of W
     fx::Accel a{};           // a_r = 2 H R^2, rounded
   };
+  /// The recurrence's step of one axis (the next tick), in place.
+  static void advance(Axis& a) noexcept;
   /// The closed form of axis i at n into a (from the configuration: the jump path).
   void evaluate(std::size_t i, Axis& a, std::uint32_t n) const noexcept;
 
