@@ -6,8 +6,10 @@
 # lockstep. Checks:
 #   1. the realtime run converges and every vehicle ran every one of the world's 501 periods;
 #   2. every vehicle left init within 5 periods of its first period;
-#   3. the world got almost every command in its own period (late + missed <= 5 of 501
-#      per vehicle: a loaded machine may delay one);
+#   3. the world got almost every command in its own period (late + missed <= 25 of 501,
+#      5 %, per vehicle: the broken mode this guards against got none on time; a loaded
+#      shared machine delays some: 12-17 per vehicle were seen while two other builds
+#      ran on this 2-core machine, 0-2 when it runs alone);
 #   4. the trace differs from lockstep only by what timing explains (compare_traces.py):
 #      the leader's rows equal lockstep's, followers within 1e-3 DU / 0.05 in command,
 #      each bound growing by 2e-4 DU / 0.02 per late or missed period (a command held
@@ -50,11 +52,11 @@ done
 import json, sys
 s = json.load(open(sys.argv[1]))
 bad = [(v["id"], v["frames"]["late"], v["frames"]["missed"]) for v in s["vehicles"]
-       if v["frames"]["late"] + v["frames"]["missed"] > 5]
+       if v["frames"]["late"] + v["frames"]["missed"] > 25]
 print("late/missed per vehicle:", [(v["id"], v["frames"]["late"], v["frames"]["missed"]) for v in s["vehicles"]])
 sys.exit(1 if bad else 0)
 PY
-check "[ $? -eq 0 ]" "the world got each vehicle's command in its own period (late + missed <= 5 of 501)"
+check "[ $? -eq 0 ]" "the world got each vehicle's command in its own period (late + missed <= 25 of 501)"
 
 "$demo" "$ls_scen" --out "$work/ls" --no-plots >"$work/ls.out" 2>&1
 check "[ $? -eq 0 ]" "the lockstep twin converges"
