@@ -9,7 +9,7 @@
 #   3. the world got almost every command in its own period (late + missed <= 25 of 501,
 #      5 %, per vehicle: the broken mode this guards against got none on time; a loaded
 #      shared machine delays some: 12-17 per vehicle were seen while two other builds
-#      ran on this 2-core machine, 0-2 when it runs alone);
+#      ran on this 2-core machine; CI, running it alone, passed the former 1 % bound);
 #   4. the trace differs from lockstep only by what timing explains (compare_traces.py):
 #      the leader's rows equal lockstep's, followers within 1e-3 DU / 0.05 in command,
 #      each bound growing by 2e-4 DU / 0.02 per late or missed period (a command held
