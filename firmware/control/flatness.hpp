@@ -86,6 +86,8 @@ class FlatnessTransform {
   /// One period: (u, w) and velocity -> limited (v_dot, omega). Updates the kept
   /// direction when v >= v_min. Precondition: the config passed validation (v_min > 0).
   TransformResult step(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept;
+  /// step(), inline (defined in control/flatness_inline.hpp: include it to call this).
+  TransformResult step_inline(fx::Accel u, fx::Accel w, fx::Vel vx, fx::Vel vy) noexcept;
 
   /// The flat-space input actually applied by a result (inverse transform):
   /// u = c v_dot - s v omega, w = s v_dot + c v omega. Used to feed the observer the

@@ -52,8 +52,8 @@ class LuenbergerObserver {
     v_ = static_cast<std::int64_t>(dv0.raw) * 65536;
   }
   /// Current estimates (valid for this period, before update()): deviation and its rate.
-  [[nodiscard]] constexpr fx::Dist deviation() const noexcept { return fx::Dist::from_raw(detail::narrow(d_, 16)); }
-  [[nodiscard]] constexpr FX_INLINE fx::Vel rate() const noexcept { return fx::Vel::from_raw(detail::narrow(v_, 16)); }
+  [[nodiscard]] constexpr fx::Dist deviation() const noexcept { return fx::Dist::from_raw(detail::narrow_any(d_, 16)); }
+  [[nodiscard]] constexpr FX_INLINE fx::Vel rate() const noexcept { return fx::Vel::from_raw(detail::narrow_any(v_, 16)); }
   /// The states with 32 fraction bits (tests).
   [[nodiscard]] constexpr std::int64_t deviation_q32() const noexcept { return d_; }
   [[nodiscard]] constexpr std::int64_t rate_q32() const noexcept { return v_; }
@@ -61,13 +61,18 @@ class LuenbergerObserver {
   /// Advance one period with the measured deviation d and the applied input relative to
   /// the reference, u - a_r. Never fails; saturates the innovation.
   constexpr FX_INLINE void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev) noexcept {
+    update(c, d, u_dev, rate());
+  }
+  /// update() with this period's rate() already formed (the controller has it: one
+  /// narrowing of the state fewer per period). `rate_now` must be rate().
+  constexpr FX_INLINE void update(const LuenbergerCoef& c, fx::Dist d, fx::Accel u_dev, fx::Vel rate_now) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
     // Each increment is below 2^62 in magnitude (32x32 products, shifted); the states
     // saturate, so any input sequence stays defined.
     const std::int64_t e = fx::sub_sat64(static_cast<std::int64_t>(d.raw) * 65536, d_);  // Q32
-    const std::int32_t innov = detail::narrow(e, 12);                                 // Q20
-    const std::int32_t v16 = detail::narrow(v_, 16);                                  // Q16
+    const std::int32_t innov = detail::narrow_any(e, 12);                                 // Q20
+    const std::int32_t v16 = rate_now.raw;                                            // Q16: narrow_any(v_, 16)
     d_ = fx::add_sat64(d_, rshift_round(mul32x32(c.h.raw, v16) + mul32x32(c.g.raw, u_dev.raw), 14)    // Q46 -> Q32
                                + rshift_round(mul32x32(c.l1.raw, innov), 18));                        // Q50 -> Q32
     v_ = fx::add_sat64(v_, rshift_round(mul32x32(c.h.raw, u_dev.raw), 14)                            // Q46 -> Q32

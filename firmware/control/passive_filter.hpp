@@ -17,10 +17,14 @@
 //   zeta <- zeta - (S_k - S_{k-1})  (the slot moved),  zeta += alpha (d_k - zeta)
 // which is the same filter with no absolute quantity (the slot's step is a 64-bit
 // difference the controller forms once per period).
-// Numerics: zeta in 64 bits with 32 fraction bits; d - zeta narrowed to Q11.20
-// (saturating at +-2048 units: the filter's lag v / c1 stays far below it for every
-// speed the formats carry and tau >= 16 / s); products 32x32 -> 64 bits; the estimate
-// rounded once to Q15.16. Cost: 3 multiplies per period.
+// Numerics: zeta in 64 bits with 32 fraction bits; e = d - zeta (after the slot's step)
+// narrowed once to Q11.20 (saturating at +-2048 units: the filter's lag v / c1 stays far
+// below it for every speed the formats carry and tau >= 16 / s); p = alpha e, one 32x32
+// -> 64-bit product, gives both the state's increment (p rounded to Q32) and the second
+// innovation d - zeta_k = (1 - alpha) e = e - p (p rounded to Q20: no second 64-bit
+// difference and narrowing; |p| <= |e|, so no overflow); the estimate c1 (e - p) + c2 a_r
+// rounded once to Q15.16. Against exact arithmetic the second innovation is within 2^-20
+// (2^-21 from e, 2^-21 from p's rounding). Cost: 3 multiplies per period.
 #pragma once
 
 #include <cstdint>
@@ -55,8 +59,10 @@ class PassiveFilter {
     // defined); in range they are plain additions.
     const std::int64_t d32 = static_cast<std::int64_t>(d.raw) * 65536;
     z_ = fx::sub_sat64(z_, slot_step);
-    z_ = fx::add_sat64(z_, rshift_round(mul32x32(c.alpha.raw, detail::narrow(fx::sub_sat64(d32, z_), 12)), 18));  // Q50 -> Q32
-    const std::int32_t r = detail::narrow(fx::sub_sat64(d32, z_), 12);             // Q20
+    const std::int32_t e = detail::narrow_any(fx::sub_sat64(d32, z_), 12);             // Q20
+    const std::int64_t p = mul32x32(c.alpha.raw, e);                                   // Q50, |p| <= |e| 2^30
+    z_ = fx::add_sat64(z_, rshift_round(p, 18));                                       // Q50 -> Q32
+    const std::int32_t r = e - static_cast<std::int32_t>(rshift_round(p, 30));          // (1 - alpha) e, Q20
     const std::int64_t v = mul32x32(c.c1.raw, r) + mul32x32(c.c2.raw, a_r.raw);    // Q40 + Q40
     return fx::Vel::from_raw(detail::narrow(v, 24));
   }

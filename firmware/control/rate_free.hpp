@@ -41,7 +41,7 @@ class RateFreeLaw {
   constexpr FX_INLINE fx::Accel step(const RateFreeCoef& c, fx::Dist dx, fx::Accel a_r) noexcept {
     using detail::mul32x32;
     using detail::rshift_round;
-    const std::int32_t b20 = detail::narrow(beta_, 12);                                  // Q20
+    const std::int32_t b20 = detail::narrow_any(beta_, 12);                                  // Q20
     const std::int32_t eps = dx.raw == INT32_MIN ? INT32_MAX : -dx.raw;                  // Q16
     std::int64_t acc = static_cast<std::int64_t>(a_r.raw) * 65536;                       // Q32
     acc += mul32x32(c.g_eps.raw, eps);                                                   // Q32

@@ -82,6 +82,14 @@ struct Fix96 {
   return fx::sat32((hi >> 16) + ((hi >> 15) & 1));
 }
 
+/// floor(a) at 2^-16 units, saturated to int32 (a already holds the rounding half).
+[[nodiscard]] constexpr FX_INLINE std::int32_t floor_q16(Fix96 a) noexcept {
+  const auto q = static_cast<std::int32_t>((a.w2 << 16) | (a.w1 >> 16));
+  const auto top = static_cast<std::int32_t>(a.w2) >> 15;  // 0 or -1 iff the value fits
+  if (top == (q >> 31)) return q;
+  return top < 0 ? INT32_MIN : INT32_MAX;
+}
+
 /// 128-bit two's complement, 96 fraction bits: value = (w3 2^96 + w2 2^64 + w1 2^32 + w0)
 /// 2^-96, w3 holding the sign. Arithmetic modulo 2^128 (no undefined behaviour).
 struct Fix128 {
@@ -140,6 +148,10 @@ struct Fix128 {
                (x.w3 << s) | (x.w2 >> (32 - s))};
   }
   return x;
+}
+/// floor(a) at 2^-32 units, as int64 (the high 64 bits; a already holds the rounding half).
+[[nodiscard]] constexpr FX_INLINE std::int64_t floor_q32(Fix128 a) noexcept {
+  return static_cast<std::int64_t>((std::uint64_t{a.w3} << 32) | a.w2);
 }
 /// The value rounded (half up) to 2^-32 units, as int64 (the high 64 bits + bit 63).
 [[nodiscard]] constexpr FX_INLINE std::int64_t round_q32(Fix128 a) noexcept {

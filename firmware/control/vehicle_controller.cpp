@@ -1,6 +1,8 @@
 // VehicleController: see vehicle_controller.hpp and docs/control.md.
 #include "control/vehicle_controller.hpp"
 
+#include "control/flatness_inline.hpp"
+
 namespace fc {
 
 ConfigError ControllerConfig::validate() const noexcept {
@@ -94,13 +96,13 @@ ControllerOutput VehicleController::step_as(const ControllerInput& in) noexcept 
   const Axis y = axis_step<L, RS>(1, in.slot.axis[1], in.y, in.vy, AxisDev{in.lead.dy, in.lead.dvy});
   started_ = true;
 
-  const TransformResult tr = tf_.step(x.cmd, y.cmd, x.rate, y.rate);
+  const TransformResult tr = tf_.step_inline(x.cmd, y.cmd, x.rate, y.rate);
 
   if constexpr (RS == RateSource::Luenberger) {
     fx::Accel ue = x.cmd, we = y.cmd;
     if ((tr.flags & (kAccelLimited | kOmegaLimited)) != 0) FlatnessTransform::effective_input(tr, ue, we);
-    obs_[0].update(obs_coef_, x.self.p, ue - in.slot.axis[0].a);
-    obs_[1].update(obs_coef_, y.self.p, we - in.slot.axis[1].a);
+    obs_[0].update(obs_coef_, x.self.p, ue - in.slot.axis[0].a, x.self.v);  // self.v is this period's rate()
+    obs_[1].update(obs_coef_, y.self.p, we - in.slot.axis[1].a, y.self.v);
   }
   // Every field given: no zero-initialisation of the result first (a memset per call).
   return ControllerOutput{in.tick, tr.v_dot, tr.omega, x.cmd, y.cmd, Deviation{x.self.p, y.self.p, x.self.v, y.self.v},

@@ -299,10 +299,11 @@ TEST(Laws, LuenbergerMatchesOracle) {
 // *absolute* position in long double, z+ = z + alpha (x - z), v = c1 (x - z) + c2 a_r,
 // with x = S + d for a slot S that moves by arbitrary (random) Q32 steps from a
 // far-out start; the firmware gets d, the slot's step and a_r and keeps zeta = z - S.
-// Fixed code: d - zeta is narrowed to Q20 twice (2^-21 each), the z update product
-// rounded to Q32 (2^-33), with (1 - alpha) contraction: |dz| <= 2^-21 + 2^-33 / alpha;
-// the estimate adds c1 (|dz| + 2^-21) and the final 2^-17 narrowing (c1 r + c2 a_r is
-// an exact Q40 sum).
+// Fixed code: d - zeta is narrowed to Q20 once (2^-21), the z update product rounded to
+// Q32 (2^-33), with (1 - alpha) contraction: |dz| <= 2^-21 + 2^-33 / alpha; the second
+// innovation (1 - alpha) e is e minus alpha e rounded to Q20 (2^-21 + 2^-21 in all), so
+// the estimate adds c1 (|dz| + 2^-21) (dz >= 2^-21 covers the second 2^-21) and the
+// final 2^-17 narrowing (c1 r + c2 a_r is an exact Q40 sum).
 TEST(Laws, PassiveFilterMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.PassiveFilterMatchesOracle"));
   for (int trial = 0; trial < 40; ++trial) {
