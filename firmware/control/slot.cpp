@@ -7,11 +7,9 @@ namespace fc {
 
 namespace {
 
-/// Half an LSB of the outputs: 2^-33 units at 96 fraction bits (bit 63), 2^-17 units per
-/// second at 64 fraction bits (bit 47). floor(S + 2^-33) at 2^-32 is S rounded half up,
-/// the same for W at 2^-16.
+/// Half an LSB of the position output: 2^-33 units at 96 fraction bits (bit 63).
+/// floor(S + 2^-33) at 2^-32 is S rounded half up.
 constexpr Fix128 kHalfPos{0, 0x80000000u, 0, 0};
-constexpr Fix96 kHalfVel{0, 0x8000u, 0};
 
 /// The constants of one axis: S(0) = x0 - D, V, H (96 fraction bits).
 struct AxisConst {
@@ -45,11 +43,12 @@ ReferenceError SlotTrajectory::configure(const ReferenceConfig& ref, const std::
 void SlotTrajectory::evaluate(std::size_t i, Axis& a, std::uint32_t n) const noexcept {
   const AxisConst k = axis_const(ref_->axis[i], D_[i]);
   const std::uint64_t nn = std::uint64_t{n} * n;
-  // S and W are kept with the half output LSB added (kHalfPos, kHalfVel): the recurrence
-  // carries it along, and the rounded outputs are then plain truncations.
+  // S is kept with the half output LSB added (kHalfPos): the recurrence carries it along,
+  // and the rounded position is then a plain truncation. (Not W: its rounded rate
+  // saturates, and a half added at the top of W's 96-bit range would wrap to the bottom.)
   a.s = add128(add128(add128(k.p0, mul128(k.v, n)), mul128(k.h, nn)), kHalfPos);  // S(n) = P0 + V n + H n^2
   a.ds = add128(k.v, mul128(k.h, 2u * std::uint64_t{n} + 1u));                    // dS(n) = V + H (2n + 1)
-  a.w = add96(add96(round_fix96(mul128(k.v, ref_->rate_hz)), mul96(a.h2r, n)), kHalfVel);  // W(n) = R V + 2 H R n
+  a.w = add96(round_fix96(mul128(k.v, ref_->rate_hz)), mul96(a.h2r, n));    // W(n) = R V + 2 H R n, modulo 2^96
 }
 
 // The next tick: S += dS, dS += 2H, W += 2HR, modulo 2^128 (2^96), in place. On
@@ -161,8 +160,8 @@ SlotSample SlotTrajectory::sample(std::uint32_t n) noexcept {
   n_ = n;
   have_ = true;
   // Every field given: no zero-initialisation of the result first (a memset per call).
-  return SlotSample{{SlotAxis{fx::Pos::from_raw(floor_q32(ax_[0].s)), fx::Vel::from_raw(floor_q16(ax_[0].w)), ax_[0].a},
-                     SlotAxis{fx::Pos::from_raw(floor_q32(ax_[1].s)), fx::Vel::from_raw(floor_q16(ax_[1].w)), ax_[1].a}}};
+  return SlotSample{{SlotAxis{fx::Pos::from_raw(floor_q32(ax_[0].s)), fx::Vel::from_raw(round_q16(ax_[0].w)), ax_[0].a},
+                     SlotAxis{fx::Pos::from_raw(floor_q32(ax_[1].s)), fx::Vel::from_raw(round_q16(ax_[1].w)), ax_[1].a}}};
 }
 
 SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
@@ -171,7 +170,7 @@ SlotSample SlotTrajectory::closed_form(std::uint32_t n) const noexcept {
     Axis a = ax_[i];
     evaluate(i, a, n);
     out.axis[i].p = fx::Pos::from_raw(floor_q32(a.s));
-    out.axis[i].v = fx::Vel::from_raw(floor_q16(a.w));
+    out.axis[i].v = fx::Vel::from_raw(round_q16(a.w));
     out.axis[i].a = a.a;
   }
   return out;

@@ -82,14 +82,6 @@ struct Fix96 {
   return fx::sat32((hi >> 16) + ((hi >> 15) & 1));
 }
 
-/// floor(a) at 2^-16 units, saturated to int32 (a already holds the rounding half).
-[[nodiscard]] constexpr FX_INLINE std::int32_t floor_q16(Fix96 a) noexcept {
-  const auto q = static_cast<std::int32_t>((a.w2 << 16) | (a.w1 >> 16));
-  const auto top = static_cast<std::int32_t>(a.w2) >> 15;  // 0 or -1 iff the value fits
-  if (top == (q >> 31)) return q;
-  return top < 0 ? INT32_MIN : INT32_MAX;
-}
-
 /// 128-bit two's complement, 96 fraction bits: value = (w3 2^96 + w2 2^64 + w1 2^32 + w0)
 /// 2^-96, w3 holding the sign. Arithmetic modulo 2^128 (no undefined behaviour).
 struct Fix128 {
