@@ -4,7 +4,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-foreach(dir design world scenario sim vehicle apps tools batch)
+foreach(dir design world scenario sim vehicle monitor apps tools batch)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -30,3 +30,7 @@ target_link_libraries(formation-node-config PRIVATE formation_vehicle CLI11::CLI
 # model of the same laws and timing (host_sim/sim/accuracy.hpp).
 add_executable(formation-accuracy formation_accuracy.cpp)
 target_link_libraries(formation-accuracy PRIVATE formation_accuracy CLI11::CLI11)
+
+# A live view of a formation bus, or of a candump log (docs/simulator.md, "Watching a bus").
+add_executable(formation-monitor formation_monitor.cpp)
+target_link_libraries(formation-monitor PRIVATE formation_monitor formation_vehicle formation_hal_linux CLI11::CLI11)

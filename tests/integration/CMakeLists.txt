@@ -85,6 +85,15 @@ add_test(NAME node_vehicle_processes
           $<TARGET_FILE:formation-vehicle> ${CMAKE_CURRENT_SOURCE_DIR}/node_two_vehicles.toml
           ${CMAKE_CURRENT_BINARY_DIR}/node_vehicle_processes)
 set_tests_properties(node_vehicle_processes PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan TIMEOUT 300)
+
+# formation-monitor watching the same two vehicles live on vcan0 (docs/simulator.md,
+# "Watching a bus").
+add_test(NAME monitor_live
+  COMMAND ${FORMATION_UML_RUN} --vcan 2 --timeout 300 --
+          /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/monitor_live.sh $<TARGET_FILE:formation-monitor>
+          $<TARGET_FILE:formation-world> $<TARGET_FILE:formation-vehicle>
+          ${CMAKE_CURRENT_SOURCE_DIR}/node_two_vehicles.toml ${CMAKE_CURRENT_BINARY_DIR}/monitor_live)
+set_tests_properties(monitor_live PROPERTIES LABELS "integration;uml" RESOURCE_LOCK vcan TIMEOUT 300)
 endif()
 
 # The README's demo end to end (docs/simulator.md, "Tests"): formation-demo on the
