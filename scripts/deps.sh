@@ -7,7 +7,7 @@ FORMATION_PACKAGES=(
   cmake ninja-build g++ pkg-config
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
   cpputest libeigen3-dev libtomlplusplus-dev libcli11-dev
-  python3 python3-can python3-canmatrix python3-matplotlib python3-numpy
+  python3 python3-can python3-canmatrix python3-matplotlib python3-numpy python3-distributed
   user-mode-linux kmod iproute2 can-utils
   qemu-system-arm
 )

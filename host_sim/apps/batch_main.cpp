@@ -4,12 +4,16 @@
 //
 //   formation-batch SCENARIO.toml... [--runs N] [--seed S] [--threads T] [--out FILE]
 //                   [--max-duration TU] [--settle TU] [--trace-dir DIR --trace-runs 0,3]
-//                   [--bench]
+//                   [--bench] [--shard I/N]
 //
 // Output: one JSON line per run (run.hpp to_json) on --out (default stdout), in
 // scenario-major, run-minor order, identical for any --threads. A per-scenario summary
 // goes to stderr. --bench runs the jobs on one thread, writes no results and prints the
-// throughput in vehicle-steps per second. Exit status: 0 done, 2 bad input.
+// throughput in vehicle-steps per second. --shard I/N runs the I-th of N contiguous
+// slices of the job list (jobs [I J / N, (I + 1) J / N) of J, with their own seeds), so
+// the shards' outputs concatenated in shard order are byte for byte the output of the
+// whole study (host_sim/tools/dask_sweep.py spreads them over a Dask cluster). Exit
+// status: 0 done, 2 bad input.
 #include <CLI/CLI.hpp>
 
 #include <time.h>
@@ -58,6 +62,9 @@ int main(int argc, char** argv) {
                  "write run 0's trace in formation-world's trace.csv format to this file (compare with the demo's)");
   app.add_flag("--bench", bench, "measure vehicle-steps per second on one thread; no results written");
   app.add_flag("--quiet", quiet, "no progress bar and no summary");
+  std::string shard;
+  app.add_option("--shard", shard, "run only slice I of N of the jobs (I/N, 0 <= I < N): concatenated in order, the "
+                                    "shards' outputs equal the whole study's");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -73,6 +80,25 @@ int main(int argc, char** argv) {
   }
 
   std::vector<batch::Job> jobs = batch::make_jobs(scenarios.size(), runs, seed0, opt);
+  if (!shard.empty()) {
+    const auto slash = shard.find('/');
+    std::size_t si = 0, sn = 0;
+    try {
+      std::size_t a = 0, b = 0;
+      si = std::stoul(shard.substr(0, slash), &a);
+      sn = std::stoul(shard.substr(slash + 1), &b);
+      if (slash == std::string::npos || a != slash || b != shard.size() - slash - 1) sn = 0;
+    } catch (const std::exception&) {
+      sn = 0;
+    }
+    if (sn == 0 || si >= sn) {
+      std::fprintf(stderr, "formation-batch: --shard %s: expected I/N with 0 <= I < N\n", shard.c_str());
+      return 2;
+    }
+    const std::size_t J = jobs.size();
+    jobs = std::vector<batch::Job>(jobs.begin() + static_cast<std::ptrdiff_t>(si * J / sn),
+                                   jobs.begin() + static_cast<std::ptrdiff_t>((si + 1) * J / sn));
+  }
   if (!trace_dir.empty()) {
     std::filesystem::create_directories(trace_dir);
     const std::set<std::size_t> wanted(trace_runs.begin(), trace_runs.end());

@@ -113,3 +113,10 @@ add_test(NAME demo_realtime
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/demo_realtime)
 set_tests_properties(demo_realtime PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600
   RUN_SERIAL TRUE)
+
+# Sharded studies (formation-batch --shard I/N) and their spread over a local Dask cluster
+# (host_sim/tools/dask_sweep.py): merged, byte for byte the single-process study.
+add_test(NAME batch_shards_dask
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_shards.sh $<TARGET_FILE:formation-batch>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch_shards)
+set_tests_properties(batch_shards_dask PROPERTIES LABELS "integration" TIMEOUT 300)
