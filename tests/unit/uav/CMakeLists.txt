@@ -1,0 +1,6 @@
+# The UAV case (issue 11, docs/uav.md): the aircraft model, trim and linearisation.
+formation_add_test(NAME test_aircraft SOURCES ../main.cpp test_aircraft.cpp LIBS formation_world)
+target_compile_definitions(test_aircraft PRIVATE
+  FORMATION_AIRCRAFT_TOML="${CMAKE_SOURCE_DIR}/host_sim/scenarios/aircraft/aerosonde.toml")
+find_package(tomlplusplus REQUIRED)
+target_link_libraries(test_aircraft PRIVATE tomlplusplus::tomlplusplus)
