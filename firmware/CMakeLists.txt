@@ -14,7 +14,7 @@ if(FORMATION_TARGET)
   target_compile_definitions(formation_core PUBLIC FORMATION_TARGET_BUILD=1)
 endif()
 
-foreach(dir fixed control protocol node)
+foreach(dir fixed control protocol node autopilot)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -4,3 +4,6 @@ target_compile_definitions(test_aircraft PRIVATE
   FORMATION_AIRCRAFT_TOML="${CMAKE_SOURCE_DIR}/host_sim/scenarios/aircraft/aerosonde.toml")
 find_package(tomlplusplus REQUIRED)
 target_link_libraries(test_aircraft PRIVATE tomlplusplus::tomlplusplus)
+
+# The NZSP-LQR autopilot design and its double-precision law on both plants.
+formation_add_test(NAME test_autopilot_design SOURCES ../main.cpp test_autopilot_design.cpp LIBS formation_design)
