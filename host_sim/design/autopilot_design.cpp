@@ -204,6 +204,50 @@ sim::Controls AutopilotDouble::step(const AutopilotMeasurement& m, double v_dot,
   return sim::Controls::from(u);
 }
 
+fa::AutopilotInput to_fixed(const AutopilotMeasurement& m, double v_dot, double omega) {
+  using fx::host::to_q;
+  fa::AutopilotInput in;
+  in.u = to_q<16>(m.u);
+  in.v = to_q<16>(m.v);
+  in.w = to_q<16>(m.w);
+  in.p = to_q<24>(m.p);
+  in.q = to_q<24>(m.q);
+  in.r = to_q<24>(m.r);
+  in.phi = to_q<29>(wrap_pi(m.phi));
+  in.theta = to_q<29>(m.theta);
+  in.psi = to_q<29>(wrap_pi(m.psi));
+  in.h = to_q<16>(m.h);
+  in.speed = to_q<16>(m.speed);
+  in.course = to_q<29>(wrap_pi(m.course));
+  in.v_dot = to_q<16>(v_dot);
+  in.omega = to_q<24>(omega);
+  return in;
+}
+
+AutopilotMeasurement from_fixed(const fa::AutopilotInput& in) {
+  using fx::host::to_double;
+  AutopilotMeasurement m;
+  m.u = to_double(in.u);
+  m.v = to_double(in.v);
+  m.w = to_double(in.w);
+  m.p = to_double(in.p);
+  m.q = to_double(in.q);
+  m.r = to_double(in.r);
+  m.phi = to_double(in.phi);
+  m.theta = to_double(in.theta);
+  m.psi = to_double(in.psi);
+  m.h = to_double(in.h);
+  m.speed = to_double(in.speed);
+  m.course = to_double(in.course);
+  return m;
+}
+
+sim::Controls to_controls(const fa::AutopilotOutput& out) {
+  using fx::host::to_double;
+  return sim::Controls{to_double(out.surface[0]), to_double(out.surface[1]), to_double(out.surface[2]),
+                       to_double(out.throttle)};
+}
+
 fa::AutopilotConfig make_autopilot_config(const AutopilotDesign& d) {
   using fx::host::to_q;
   auto gain = [](double g, const char* what) {

@@ -111,6 +111,12 @@ class AutopilotDouble {
   unsigned sat_{0};
 };
 
+/// Host conversions between the double measurement and the firmware's input/output.
+fa::AutopilotInput to_fixed(const AutopilotMeasurement& m, double v_dot, double omega);
+/// The measurement a fixed-point input stands for (exact: every format converts to double).
+AutopilotMeasurement from_fixed(const fa::AutopilotInput& in);
+sim::Controls to_controls(const fa::AutopilotOutput& out);
+
 /// The firmware configuration of a design (fixed point; throws std::invalid_argument
 /// if a value does not fit or fa::AutopilotConfig::validate() fails).
 fa::AutopilotConfig make_autopilot_config(const AutopilotDesign& d);

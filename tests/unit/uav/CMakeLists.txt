@@ -7,3 +7,6 @@ target_link_libraries(test_aircraft PRIVATE tomlplusplus::tomlplusplus)
 
 # The NZSP-LQR autopilot design and its double-precision law on both plants.
 formation_add_test(NAME test_autopilot_design SOURCES ../main.cpp test_autopilot_design.cpp LIBS formation_design)
+
+# The fixed-point autopilot against the double-precision oracle.
+formation_add_test(NAME test_autopilot_fixed SOURCES ../main.cpp test_autopilot_fixed.cpp LIBS formation_design formation_core)
