@@ -70,6 +70,7 @@ struct AutopilotConfig {
   std::array<ApValue, kOutputs> xi_max{};
 
   [[nodiscard]] ApConfigError validate() const noexcept;
+  friend constexpr bool operator==(const AutopilotConfig&, const AutopilotConfig&) = default;
 };
 
 /// One period's measurements and the formation law's commands.

@@ -30,3 +30,7 @@ target_link_libraries(formation-node-config PRIVATE formation_vehicle CLI11::CLI
 # model of the same laws and timing (host_sim/sim/accuracy.hpp).
 add_executable(formation-accuracy formation_accuracy.cpp)
 target_link_libraries(formation-accuracy PRIVATE formation_accuracy CLI11::CLI11)
+
+# The Aerosonde autopilot's fixed-point configuration as a constexpr header (docs/uav.md).
+add_executable(formation-autopilot-config formation_autopilot_config.cpp)
+target_link_libraries(formation-autopilot-config PRIVATE formation_design CLI11::CLI11)

@@ -16,6 +16,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <string>
 
 #include "autopilot/autopilot.hpp"
 #include "world/trim.hpp"
@@ -87,8 +88,10 @@ struct AutopilotMeasurement {
   double speed{0};   ///< horizontal ground speed (m/s): the formation's v
   double course{0};  ///< direction of the ground velocity (rad): the formation's psi
 };
-/// The measurement of a full aircraft state (no sensor errors), with a steady wind.
-AutopilotMeasurement measure(const sim::AircraftState& x);
+/// The measurement of a full aircraft state (no sensor errors). u, v, w are the
+/// air-relative body velocity (air data: Va, alpha, beta), so that "zero body-y
+/// velocity" is zero sideslip also in a wind; speed and course are over the ground.
+AutopilotMeasurement measure(const sim::AircraftState& x, const Eigen::Vector3d& wind_ned = Eigen::Vector3d::Zero());
 
 /// The law of the header in double precision (the firmware autopilot's oracle).
 class AutopilotDouble {
@@ -120,5 +123,11 @@ sim::Controls to_controls(const fa::AutopilotOutput& out);
 /// The firmware configuration of a design (fixed point; throws std::invalid_argument
 /// if a value does not fit or fa::AutopilotConfig::validate() fails).
 fa::AutopilotConfig make_autopilot_config(const AutopilotDesign& d);
+
+/// A C++ header defining `[[nodiscard]] constexpr fa::AutopilotConfig <fn>() noexcept`
+/// with the raw values of `c` (firmware/autopilot/aerosonde_config.hpp is this for the
+/// default design; formation-autopilot-config writes it, test_autopilot_fixed keeps it
+/// equal to the design).
+std::string autopilot_config_header(const fa::AutopilotConfig& c, const std::string& fn, const std::string& comment);
 
 }  // namespace design

@@ -15,7 +15,7 @@ include(ExternalProject)
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
 # One generated source and one image per group (golden_groups.hpp lists them).
-set(FORMATION_GOLDEN_GROUPS fixed control node)
+set(FORMATION_GOLDEN_GROUPS fixed control node autopilot)
 set(_gen_bin ${CMAKE_CURRENT_BINARY_DIR}/golden_host)
 set(_gen_exe ${_gen_bin}/formation_golden_gen)
 set(_golden_outputs "")
@@ -67,9 +67,10 @@ add_dependencies(perf golden_host)
 # (core_symbols, the archive only) is untouched, and this image has its own check below.
 formation_add_target_test(NAME step_bench
   SOURCES images/step_bench.cpp images/step_float.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_control.cpp
+    images/autopilot_bench.cpp ${CMAKE_CURRENT_BINARY_DIR}/golden_autopilot.cpp
   LIBS formation_core formation_hal_fake m RUNS 2)
 target_include_directories(step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-set_source_files_properties(images/step_float.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(images/step_float.cpp images/autopilot_bench.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 add_dependencies(step_bench golden_host)
 
 # The control core as a node links it, with only the BSP around it (size report).

@@ -34,12 +34,17 @@ endif()
 set(FORMATION_GOLDEN_SEED 20261213 CACHE STRING "seed of the golden-vector generator")
 set(FORMATION_GOLDEN_COUNT 200 CACHE STRING "golden vectors per pure op")
 # One generated source and one image per group (golden_groups.hpp lists them).
-set(FORMATION_GOLDEN_GROUPS fixed control node)
+set(FORMATION_GOLDEN_GROUPS fixed control node autopilot)
 
-add_executable(formation_golden_gen gen_golden.cpp)
+# The autopilot group's recorded run flies the six-degree-of-freedom aircraft
+# (host_sim/world, Eigen): its two sources are compiled into the generator.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+add_executable(formation_golden_gen gen_golden.cpp ${FORMATION_ROOT}/host_sim/world/aircraft.cpp
+  ${FORMATION_ROOT}/host_sim/world/trim.cpp)
 target_include_directories(formation_golden_gen PRIVATE ${FORMATION_ROOT}/tests/target ${CMAKE_CURRENT_SOURCE_DIR}
   ${FORMATION_ROOT}/host_sim)
-target_link_libraries(formation_golden_gen PRIVATE formation_core formation_hal_fake formation_host_warnings)
+target_link_libraries(formation_golden_gen PRIVATE formation_core formation_hal_fake formation_host_warnings Eigen3::Eigen)
+target_compile_definitions(formation_golden_gen PRIVATE GOLDEN_HAS_AUTOPILOT=1)
 
 if(_golden_standalone)
   return()
@@ -67,6 +72,9 @@ add_executable(golden_host_check golden_host_check.cpp ${_golden_srcs})
 target_include_directories(golden_host_check PRIVATE ${FORMATION_ROOT}/tests/target)
 if("control" IN_LIST FORMATION_GOLDEN_GROUPS)
   target_compile_definitions(golden_host_check PRIVATE GOLDEN_HAS_CONTROL=1)
+endif()
+if("autopilot" IN_LIST FORMATION_GOLDEN_GROUPS)
+  target_compile_definitions(golden_host_check PRIVATE GOLDEN_HAS_AUTOPILOT=1)
 endif()
 target_link_libraries(golden_host_check PRIVATE formation_core formation_hal_fake formation_firmware_flags)
 add_test(NAME golden_host_check COMMAND golden_host_check)

@@ -20,6 +20,11 @@
 #include "golden/ops_control.hpp"
 #include "golden_inputs.hpp"
 #include "world/unicycle.hpp"
+#if defined(GOLDEN_HAS_AUTOPILOT)
+#include "golden/ops_autopilot.hpp"
+#include "world/aircraft.hpp"
+#include "world/trim.hpp"
+#endif
 
 namespace golden::gen {
 
@@ -79,6 +84,56 @@ struct ClosedLoop {
   }
 };
 
+#if defined(GOLDEN_HAS_AUTOPILOT)
+/// The autopilot's recorded run: the nonlinear Aerosonde (RK4 at the autopilot period,
+/// exact measurements rounded to the input formats) from trim at 25 m/s, commanded as
+/// the formation law would: speed and turn-rate ramps of a few seconds each, with a
+/// seeded random part, so the run turns, speeds up and slows down.
+struct AircraftLoop {
+  static inline sim::AircraftParams params{};
+  static inline sim::AircraftState x{};
+  static inline double vdot{0}, omega{0};
+
+  static bool drive(std::uint32_t k, const Word* prev_out, Word* in, std::mt19937_64& rng) {
+    const double dt = 1.0 / autopilot::kConfig.rate_hz;
+    if (k == 0) {
+      x = sim::compute_trim(params, 25.0, 0.0, 100.0).x;
+    } else {
+      const fa::AutopilotOutput o = Codec<fa::AutopilotOutput>::get(prev_out);
+      if ((o.flags & fa::kApUnconfigured) != 0) return false;
+      const sim::Controls u{fx::host::to_double(o.surface[0]), fx::host::to_double(o.surface[1]),
+                            fx::host::to_double(o.surface[2]), fx::host::to_double(o.throttle)};
+      x = sim::aircraft_step(params, x, u, dt);
+    }
+    if (k % 50 == 0) {  // a new formation command every 0.5 s
+      std::uniform_real_distribution<double> a(-0.6, 0.6), w(-0.15, 0.15);
+      vdot = a(rng);
+      omega = w(rng);
+    }
+    const Eigen::Vector4d q = x.segment<4>(sim::kE0).normalized();
+    const Eigen::Vector3d e = sim::quaternion_to_euler(q);
+    const Eigen::Vector3d vn = sim::rotation(q) * x.segment<3>(sim::kU);
+    fa::AutopilotInput i{};
+    i.u = fx::host::to_q<16>(x(sim::kU));
+    i.v = fx::host::to_q<16>(x(sim::kV));
+    i.w = fx::host::to_q<16>(x(sim::kW));
+    i.p = fx::host::to_q<24>(x(sim::kP));
+    i.q = fx::host::to_q<24>(x(sim::kQ));
+    i.r = fx::host::to_q<24>(x(sim::kR));
+    i.phi = fx::host::to_q<29>(e(0));
+    i.theta = fx::host::to_q<29>(e(1));
+    i.psi = fx::host::to_q<29>(e(2));
+    i.h = fx::host::to_q<16>(-x(sim::kPd));
+    i.speed = fx::host::to_q<16>(std::hypot(vn(0), vn(1)));
+    i.course = fx::host::to_q<29>(std::atan2(vn(1), vn(0)));
+    i.v_dot = fx::host::to_q<16>(vdot);
+    i.omega = fx::host::to_q<24>(omega);
+    Codec<fa::AutopilotInput>::put(in, i);
+    return true;
+  }
+};
+#endif
+
 /// Consecutive ticks 0, 1, 2, ... (ops that carry their own plant, e.g. the node chain).
 inline bool tick_driver(std::uint32_t k, const Word*, Word* in, std::mt19937_64&) {
   in[0] = static_cast<Word>(k);
@@ -87,6 +142,9 @@ inline bool tick_driver(std::uint32_t k, const Word*, Word* in, std::mt19937_64&
 
 /// The driver for a sequence op, or nullptr for random inputs from its domains.
 inline Driver driver_for(const char* name) {
+#if defined(GOLDEN_HAS_AUTOPILOT)
+  if (std::strstr(name, "aircraft loop") != nullptr) return &AircraftLoop::drive;
+#endif
   if (std::strstr(name, "closed loop") != nullptr) return &ClosedLoop::drive;
   if (std::strstr(name, "VehicleNode chain") != nullptr) return &tick_driver;
   return nullptr;

@@ -9,6 +9,9 @@
 #include "golden/ops_control.hpp"
 #include "golden/ops_fixed.hpp"
 #include "golden/ops_node.hpp"
+#if defined(GOLDEN_HAS_AUTOPILOT)
+#include "golden/ops_autopilot.hpp"
+#endif
 #include "golden_drivers.hpp"
 
 namespace golden::gen {
@@ -17,6 +20,9 @@ inline const Group* find_group(const std::string& name) {
   if (name == "fixed") return &kFixedGroup;
   if (name == "control") return &kControlGroup;
   if (name == "node") return &kNodeGroup;
+#if defined(GOLDEN_HAS_AUTOPILOT)
+  if (name == "autopilot") return &kAutopilotGroup;
+#endif
   return nullptr;
 }
 

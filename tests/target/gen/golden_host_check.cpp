@@ -16,6 +16,9 @@
 #include "golden/ops_control.hpp"
 #include "golden/ops_node.hpp"
 #endif
+#if defined(GOLDEN_HAS_AUTOPILOT)
+#include "golden/ops_autopilot.hpp"
+#endif
 
 namespace {
 
@@ -66,6 +69,11 @@ int main() {
                                               golden::generated::kControlSetCount, &checked);
   failures += golden::run_group<HostPlatform>(golden::kNodeGroup, golden::generated::kNodeSets,
                                               golden::generated::kNodeSetCount, &checked);
+#endif
+#if defined(GOLDEN_HAS_AUTOPILOT)
+  failures += golden::run_group<HostPlatform>(golden::kAutopilotGroup, golden::generated::kAutopilotSets,
+                                              golden::generated::kAutopilotSetCount, &checked);
+  failures += degenerate_sets(golden::generated::kAutopilotSets, golden::generated::kAutopilotSetCount);
 #endif
   failures += degenerate_sets(kFixedSets, kFixedSetCount);
 #if defined(GOLDEN_HAS_CONTROL)

@@ -13,4 +13,6 @@ extern const Set kControlSets[];
 extern const std::size_t kControlSetCount;
 extern const Set kNodeSets[];
 extern const std::size_t kNodeSetCount;
+extern const Set kAutopilotSets[];
+extern const std::size_t kAutopilotSetCount;
 }  // namespace golden::generated

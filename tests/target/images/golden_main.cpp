@@ -18,6 +18,9 @@
 #if defined(GOLDEN_GROUP_NODE)
 #include "golden/ops_node.hpp"
 #endif
+#if defined(GOLDEN_GROUP_AUTOPILOT)
+#include "golden/ops_autopilot.hpp"
+#endif
 
 namespace {
 
@@ -63,8 +66,12 @@ int main() {
   const golden::Group& group = golden::kNodeGroup;
   const golden::Set* sets = golden::generated::kNodeSets;
   const std::size_t n_sets = golden::generated::kNodeSetCount;
+#elif defined(GOLDEN_GROUP_AUTOPILOT)
+  const golden::Group& group = golden::kAutopilotGroup;
+  const golden::Set* sets = golden::generated::kAutopilotSets;
+  const std::size_t n_sets = golden::generated::kAutopilotSetCount;
 #else
-#error "define GOLDEN_GROUP_FIXED, GOLDEN_GROUP_CONTROL or GOLDEN_GROUP_NODE"
+#error "define GOLDEN_GROUP_FIXED, GOLDEN_GROUP_CONTROL, GOLDEN_GROUP_NODE or GOLDEN_GROUP_AUTOPILOT"
 #endif
   std::uint32_t checked = 0;
   std::uint32_t failures = golden::run_group<TargetPlatform>(group, sets, n_sets, &checked);

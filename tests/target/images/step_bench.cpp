@@ -38,6 +38,7 @@
 #include "node/vehicle_node.hpp"
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
+#include "autopilot_bench.hpp"
 #include "step_float.hpp"
 #include "target.hpp"
 
@@ -427,6 +428,7 @@ int main() {
            fc::RateSource::PassiveFilter);
   transform_alone();
   node_period();
+  apbench::run();  // the aircraft's inner loop (issue 11): autopilot_bench.cpp
   target::write("ram sizeof(fc::VehicleController) = ");
   target::write_u(sizeof(fc::VehicleController));
   target::write(" bytes (budget 192), sizeof(fc::SlotTrajectory) = ");

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "autopilot/aerosonde_config.hpp"
 #include "autopilot/autopilot.hpp"
 #include "design/autopilot_design.hpp"
 #include "fixed/host_convert.hpp"
@@ -217,4 +218,39 @@ TEST(AutopilotFixed, CommandIntegrationAndClamps) {
   for (int j = 0; j < 4; ++j) {
     CHECK(std::llabs(a.integrator_q32(j)) <= static_cast<long long>(cfg.xi_max[static_cast<std::size_t>(j)].raw) * 4096);
   }
+}
+
+TEST(AutopilotFixed, CommittedConfigHeaderIsTheHostDesign) {
+  // firmware/autopilot/aerosonde_config.hpp (what the target images and a node carry)
+  // must be the design of this build: regenerate it with formation-autopilot-config
+  // after changing the model, the weights or the limits. 1 LSB of slack per value for
+  // a build whose floating point rounds differently (the sanitizer preset, -O0).
+  const fa::AutopilotConfig h = fa::aerosonde_autopilot_config();
+  const fa::AutopilotConfig d = design::make_autopilot_config(ap());
+  long worst = 0;
+  auto cmp = [&](std::int32_t a, std::int32_t b) { worst = std::max(worst, std::labs(static_cast<long>(a) - b)); };
+  CHECK(h.rate_hz == d.rate_hz);
+  cmp(h.period.raw, d.period.raw);
+  cmp(h.u_trim.raw, d.u_trim.raw);
+  cmp(h.w_trim.raw, d.w_trim.raw);
+  cmp(h.speed_trim.raw, d.speed_trim.raw);
+  cmp(h.theta_trim.raw, d.theta_trim.raw);
+  cmp(h.h_ref.raw, d.h_ref.raw);
+  cmp(h.throttle_trim.raw, d.throttle_trim.raw);
+  for (std::size_t i = 0; i < 3; ++i) cmp(h.surface_trim[i].raw, d.surface_trim[i].raw);
+  for (std::size_t i = 0; i < 4; ++i) {
+    for (std::size_t j = 0; j < 10; ++j) cmp(h.kx[i][j].raw, d.kx[i][j].raw);
+    for (std::size_t j = 0; j < 4; ++j) {
+      cmp(h.kxi[i][j].raw, d.kxi[i][j].raw);
+      cmp(h.n[i][j].raw, d.n[i][j].raw);
+    }
+    cmp(h.xi_max[i].raw, d.xi_max[i].raw);
+  }
+  cmp(h.surface_max.raw, d.surface_max.raw);
+  cmp(h.throttle_min.raw, d.throttle_min.raw);
+  cmp(h.throttle_max.raw, d.throttle_max.raw);
+  cmp(h.v_cmd_min.raw, d.v_cmd_min.raw);
+  cmp(h.v_cmd_max.raw, d.v_cmd_max.raw);
+  CHECK(worst <= 1);
+  CHECK(h.validate() == fa::ApConfigError::Ok);
 }
