@@ -34,3 +34,7 @@ target_link_libraries(formation-accuracy PRIVATE formation_accuracy CLI11::CLI11
 # The Aerosonde autopilot's fixed-point configuration as a constexpr header (docs/uav.md).
 add_executable(formation-autopilot-config formation_autopilot_config.cpp)
 target_link_libraries(formation-autopilot-config PRIVATE formation_design CLI11::CLI11)
+
+# The paper's UAV case in one process (docs/uav.md).
+add_executable(formation-uav formation_uav.cpp)
+target_link_libraries(formation-uav PRIVATE formation_design formation_scenario CLI11::CLI11)

@@ -346,7 +346,10 @@ Scenario parse(const toml::table& root, const std::string& file) {
   if (s.name.empty() || s.name.find('/') != std::string::npos) top.fail_at("name", "must be a non-empty name without '/'");
   s.description = top.maybe_string("description").value_or("");
   if (const toml::node* n = top.get("plant")) {
-    top.choice(*n, "plant", {"unicycle"});
+    if (top.choice(*n, "plant", {"unicycle", "aerosonde", "aerosonde-linear"}) != 0) {
+      ctx.fail(pos_of(n->source()), "plant",
+               "an aircraft scenario: fly it with formation-uav (scenario::load_uav_file), not as ground vehicles");
+    }
     s.plant = Plant::unicycle;
   }
 
@@ -724,6 +727,111 @@ std::optional<double> Scenario::kill_time(int id) const noexcept {
     if (f.type == FaultType::kill && f.vehicle == id) return f.at;
   }
   return std::nullopt;
+}
+
+std::optional<std::size_t> UavScenario::index_of(int id) const noexcept {
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    if (vehicles[i].id == id) return i;
+  }
+  return std::nullopt;
+}
+
+namespace {
+
+UavScenario parse_uav(const toml::table& root, const std::string& file) {
+  Context ctx(file);
+  UavScenario s;
+  s.file = file;
+  TableReader top(ctx, root, "");
+  s.name = top.maybe_string("name").value_or(std::filesystem::path(file).stem().string());
+  if (s.name.empty() || s.name.find('/') != std::string::npos) top.fail_at("name", "must be a non-empty name without '/'");
+  s.description = top.maybe_string("description").value_or("");
+  s.linear = top.choice(top.require("plant"), "plant", {"aerosonde", "aerosonde-linear"}) == 1;
+  {
+    const toml::table* t = top.table("sim");
+    if (!t) ctx.fail(top.pos(), "sim", "required table is missing");
+    TableReader r(ctx, *t, "sim");
+    s.duration = r.req_number("duration", closed(0, 1e5));
+    if (s.duration <= 0) r.fail_at("duration", "must be > 0");
+    s.rate_hz = static_cast<double>(r.opt_int("rate_hz", 10, 1000, 100));
+    r.finish();
+  }
+  if (const toml::table* t = top.table("aircraft")) {
+    TableReader r(ctx, *t, "aircraft");
+    s.trim_speed = r.opt_number("trim_speed", closed(15, 35), s.trim_speed);
+    s.trim_altitude = r.opt_number("trim_altitude", closed(10, 10000), s.trim_altitude);
+    s.wind = r.opt_vec2("wind", s.wind);
+    if (std::hypot(s.wind.x, s.wind.y) > 10) r.fail_at("wind", "must be at most 10 m/s");
+    r.finish();
+  }
+  if (const toml::table* t = top.table("formation")) {
+    TableReader r(ctx, *t, "formation");
+    s.K = r.opt_number("K", positive(10), s.K);
+    s.V = r.opt_number("V", positive(10), s.V);
+    s.lead_weight = r.opt_number("lead_weight", {0, 1, true, true}, s.lead_weight);
+    s.a_max = r.opt_number("a_max", positive(20), s.a_max);
+    s.omega_max_deg = r.opt_number("omega_max_deg", positive(90), s.omega_max_deg);
+    s.v_min = r.opt_number("v_min", positive(30), s.v_min);
+    r.finish();
+  }
+  const toml::node& vn = top.require("vehicles");
+  const toml::array* arr = vn.as_array();
+  if (!arr || arr->empty()) ctx.fail(pos_of(vn.source()), "vehicles", "expected a non-empty array of tables");
+  if (arr->size() > static_cast<std::size_t>(kMaxVehicles)) {
+    ctx.fail(pos_of(vn.source()), "vehicles", "at most " + std::to_string(kMaxVehicles) + " vehicles");
+  }
+  std::vector<SourcePos> lead_pos;
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const std::string key = "vehicles[" + std::to_string(i) + "]";
+    const toml::table* t = (*arr)[i].as_table();
+    if (!t) ctx.fail(pos_of((*arr)[i].source()), key, "expected a table");
+    TableReader r(ctx, *t, key);
+    UavVehicle v;
+    v.id = static_cast<int>(r.req_int("id", 1, kMaxVehicleId));
+    if (s.index_of(v.id)) r.fail_at("id", "duplicate vehicle id " + std::to_string(v.id));
+    const toml::node* ln = r.get("lead");
+    lead_pos.push_back(ln ? pos_of(ln->source()) : r.pos());
+    if (ln) v.lead = static_cast<int>(r.integer(*ln, "lead", 1, kMaxVehicleId));
+    v.slot = r.vec2(r.require("slot"), "slot", closed(-1e4, 1e4));
+    v.pos_error = r.opt_vec2("pos_error", v.pos_error);
+    v.speed = r.opt_number("speed", closed(15, 35), s.trim_speed);
+    v.heading = r.opt_number("heading_deg", closed(-180, 180), 0) * kDeg;
+    v.alt_error = r.opt_number("alt_error", closed(-50, 50), 0);
+    r.finish();
+    s.vehicles.push_back(v);
+  }
+  for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
+    const UavVehicle& v = s.vehicles[i];
+    const std::string key = "vehicles[" + std::to_string(i) + "].lead";
+    if (v.lead && !s.index_of(*v.lead)) ctx.fail(lead_pos[i], key, "unknown vehicle id " + std::to_string(*v.lead));
+    if (v.lead && *v.lead == v.id) ctx.fail(lead_pos[i], key, "a vehicle cannot lead itself");
+    // no cycles: follow the leads at most n steps
+    std::optional<int> l = v.lead;
+    for (std::size_t step = 0; l && step <= s.vehicles.size(); ++step) l = s.vehicles[*s.index_of(*l)].lead;
+    if (l) ctx.fail(lead_pos[i], key, "the lead graph has a cycle");
+  }
+  top.finish();
+  return s;
+}
+
+}  // namespace
+
+UavScenario load_uav_string(const std::string& text, const std::string& file) {
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw ScenarioError(file, pos_of(e.source()), "", std::string("TOML syntax error: ") + std::string(e.description()));
+  }
+  return parse_uav(root, file);
+}
+
+UavScenario load_uav_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path, {}, "", "cannot open the scenario file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return load_uav_string(buf.str(), path);
 }
 
 Scenario load_string(const std::string& text, const std::string& file) {

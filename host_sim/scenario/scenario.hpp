@@ -196,6 +196,41 @@ struct Scenario {
 /// The same from text already in memory; `file` is the name used in messages.
 [[nodiscard]] Scenario load_string(const std::string& text, const std::string& file);
 
+// ---------------------------------------------------------------- UAV scenarios (issue 11)
+//
+// The paper's UAV case (docs/uav.md): `plant = "aerosonde"` (the nonlinear six-degree-of-
+// freedom aircraft) or `"aerosonde-linear"` (its linear perturbation model), flown by
+// formation-uav. SI units (m, s, m/s, rad; headings in degrees in the file). load_file()
+// rejects these plants with a pointer to load_uav_file(); errors name file, line,
+// column and key exactly as for the ground scenarios.
+struct UavVehicle {
+  int id{0};
+  std::optional<int> lead;   ///< absent: the formation lead (follows the reference)
+  Vec2d slot;                ///< desired position relative to the reference (m, north/east)
+  Vec2d pos_error;           ///< initial position error from the slot (m)
+  double speed{25};          ///< initial airspeed (m/s)
+  double heading{0};         ///< initial heading (rad; `heading_deg` in the file)
+  double alt_error{0};       ///< initial altitude error (m)
+};
+struct UavScenario {
+  std::string file, name, description;
+  bool linear{false};            ///< plant = "aerosonde-linear"
+  double duration{200};          ///< [sim] s
+  double rate_hz{100};           ///< [sim] formation and autopilot rate
+  double trim_speed{25};         ///< [aircraft] m/s
+  double trim_altitude{100};     ///< [aircraft] m
+  Vec2d wind{0, 0};              ///< [aircraft] steady wind north/east (m/s)
+  double K{0.0225}, V{0.3};      ///< [formation] s^2 + V s + K per vehicle (case 4)
+  double lead_weight{0.5};       ///< [formation]
+  double a_max{1.0};             ///< [formation] m/s^2
+  double omega_max_deg{8.6};     ///< [formation] deg/s
+  double v_min{10};              ///< [formation] m/s
+  std::vector<UavVehicle> vehicles;
+  [[nodiscard]] std::optional<std::size_t> index_of(int id) const noexcept;
+};
+[[nodiscard]] UavScenario load_uav_file(const std::string& path);
+[[nodiscard]] UavScenario load_uav_string(const std::string& text, const std::string& file);
+
 /// The deterministic initial estimator perturbation of a vehicle: two independent
 /// N(0, init_variance) samples from (init_seed, vehicle id), identical on every run and
 /// in every process. Zero when init_variance is 0.

@@ -93,7 +93,7 @@ const std::vector<Case> kCases = {
      "x.toml:4:8: sim.mode: unknown value \"fast\" (expected one of \"lockstep\", \"realtime\")"},
     {3, "duration = 2.0\ncontrol_rate_hz = 0", "x.toml:4:19: sim.control_rate_hz: must be in [1, 10000], got 0"},
     {12, "id = 0", "x.toml:12:6: vehicles[0].id: must be in [1, 63], got 0"},
-    {1, "plant = \"aircraft\"", "x.toml:1:9: plant: unknown value \"aircraft\" (expected one of \"unicycle\")"},
+    {1, "plant = \"aircraft\"", "x.toml:1:9: plant: unknown value \"aircraft\" (expected one of \"unicycle\", \"aerosonde\", \"aerosonde-linear\")"},
     // cross-checks: ids, leads, topology, gain patterns
     {17, "id = 1", "x.toml:17:6: vehicles[1].id: duplicate vehicle id 1 (also vehicles[0])"},
     {18, "lead = 9", "x.toml:18:8: vehicles[1].lead: unknown vehicle id 9"},

@@ -18,7 +18,10 @@ namespace {
 std::vector<std::string> shipped() {
   std::vector<std::string> out;
   for (const auto& e : std::filesystem::directory_iterator(FORMATION_SCENARIO_DIR)) {
-    if (e.path().extension() == ".toml") out.push_back(e.path().string());
+    // uav-*.toml are aircraft scenarios (scenario::load_uav_file; tests/unit/uav)
+    if (e.path().extension() == ".toml" && e.path().filename().string().rfind("uav-", 0) != 0) {
+      out.push_back(e.path().string());
+    }
   }
   std::sort(out.begin(), out.end());
   return out;

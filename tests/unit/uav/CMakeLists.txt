@@ -10,3 +10,7 @@ formation_add_test(NAME test_autopilot_design SOURCES ../main.cpp test_autopilot
 
 # The fixed-point autopilot against the double-precision oracle.
 formation_add_test(NAME test_autopilot_fixed SOURCES ../main.cpp test_autopilot_fixed.cpp LIBS formation_design formation_core)
+
+# The five-aircraft closed loop and the UAV scenario loader.
+formation_add_test(NAME test_uav_formation SOURCES ../main.cpp test_uav_formation.cpp LIBS formation_design formation_scenario)
+target_compile_definitions(test_uav_formation PRIVATE FORMATION_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/host_sim/scenarios")
