@@ -3,11 +3,15 @@
 // (host_sim/design/uav_formation.hpp). Writes trace.csv and summary.json into --out;
 // host_sim/tools/plot_uav.py draws Figs. 8-13 from them (docs/uav.md).
 //   formation-uav [--scenario host_sim/scenarios/uav-formation.toml] [--out DIR] [--plant aerosonde|aerosonde-linear]
+//   formation-uav --scenario ... --monte-carlo N [--mc-seed S --mc-radius 50 --mc-speed 2 --mc-heading 5]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+
+#include <algorithm>
+#include <random>
 
 #include "design/uav_formation.hpp"
 #include "scenario/scenario.hpp"
@@ -17,11 +21,19 @@ int main(int argc, char** argv) {
   std::string scen, out = "uav-out", plant;
   double duration = -1;
   bool dbl = false;
+  int mc_runs = 0;
+  unsigned long long mc_seed = 20261218;
+  double mc_radius = 50, mc_speed = 2, mc_heading_deg = 5;
   app.add_option("--scenario", scen, "UAV scenario (plant = \"aerosonde\" | \"aerosonde-linear\")");
   app.add_option("--out", out, "output directory");
   app.add_option("--plant", plant, "override the scenario's plant")->check(CLI::IsMember({"aerosonde", "aerosonde-linear"}));
   app.add_option("--duration", duration, "override the duration (s)");
   app.add_flag("--double-autopilot", dbl, "fly the double-precision autopilot instead of the firmware one");
+  app.add_option("--monte-carlo", mc_runs, "fly N runs with random initial spreads instead (writes mc.csv)");
+  app.add_option("--mc-seed", mc_seed, "seed of the Monte Carlo spreads");
+  app.add_option("--mc-radius", mc_radius, "position error: uniform in a disc of this radius (m) around each slot");
+  app.add_option("--mc-speed", mc_speed, "initial speed: trim +- this (m/s), uniform");
+  app.add_option("--mc-heading", mc_heading_deg, "initial heading: +- this (deg), uniform");
   CLI11_PARSE(app, argc, argv);
 
   design::UavFormationOptions o;
@@ -40,6 +52,49 @@ int main(int argc, char** argv) {
   if (plant == "aerosonde-linear") o.plant = design::AircraftPlant::Linear;
   if (duration > 0) o.duration = duration;
   o.double_autopilot = dbl;
+  if (mc_runs > 0) {
+    // Monte Carlo over initial spreads: the scenario's slots, gains and plant, each
+    // vehicle's start drawn afresh per run.
+    if (o.vehicles.empty()) o.vehicles = design::paper_uav_vehicles(100, o.trim_speed);
+    std::mt19937_64 rng(mc_seed);
+    std::uniform_real_distribution<double> u01(0, 1);
+    std::filesystem::create_directories(out);
+    std::ofstream f(std::filesystem::path(out) / "mc.csv");
+    f << "run,converged,convergence_time_s,min_separation_m,altitude_band_m,max_bank_deg,saturated_steps\n";
+    std::vector<double> tc, sep, alt;
+    int failed = 0;
+    for (int k = 0; k < mc_runs; ++k) {
+      design::UavFormationOptions ok = o;
+      ok.trace_every = 0;
+      for (auto& v : ok.vehicles) {
+        const double rr = mc_radius * std::sqrt(u01(rng)), a = 2 * 3.14159265358979323846 * u01(rng);
+        v.pos_error = {rr * std::cos(a), rr * std::sin(a)};
+        v.speed = o.trim_speed + mc_speed * (2 * u01(rng) - 1);
+        v.heading = mc_heading_deg * (2 * u01(rng) - 1) * 3.14159265358979323846 / 180.0;
+      }
+      const design::UavFormationResult r = design::run_uav_formation(ok);
+      f << k << ',' << (r.converged() ? 1 : 0) << ',' << (r.converged() ? *r.convergence_time : -1) << ','
+        << r.min_separation << ',' << r.alt_dev_max << ',' << r.max_bank * 57.29577951308232 << ','
+        << r.surface_saturated_steps << '\n';
+      if (r.converged()) tc.push_back(*r.convergence_time); else ++failed;
+      sep.push_back(r.min_separation);
+      alt.push_back(r.alt_dev_max);
+    }
+    auto mm = [](std::vector<double> v, const char* what, const char* unit) {
+      if (v.empty()) return;
+      std::sort(v.begin(), v.end());
+      double sum = 0;
+      for (double x : v) sum += x;
+      std::printf("  %-22s min %.2f  median %.2f  mean %.2f  max %.2f %s\n", what, v.front(), v[v.size() / 2],
+                  sum / static_cast<double>(v.size()), v.back(), unit);
+    };
+    std::printf("%s Monte Carlo: %d runs (seed %llu, radius %.0f m, speed +-%.1f m/s, heading +-%.0f deg), %d not converged\n",
+                name.c_str(), mc_runs, mc_seed, mc_radius, mc_speed, mc_heading_deg, failed);
+    mm(tc, "convergence time", "s");
+    mm(sep, "minimum separation", "m");
+    mm(alt, "altitude band", "m");
+    return failed == 0 ? 0 : 1;
+  }
   const design::UavFormationResult r = design::run_uav_formation(o);
 
   std::filesystem::create_directories(out);
