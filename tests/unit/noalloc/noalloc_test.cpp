@@ -30,6 +30,10 @@
 #include "golden/ops_node.hpp"
 #define NOALLOC_HAS_NODE_OP 1
 #endif
+#if __has_include("golden/ops_autopilot.hpp")
+#include "golden/ops_autopilot.hpp"
+#define NOALLOC_HAS_AUTOPILOT 1
+#endif
 #include "noalloc_probe.hpp"
 #if defined(NOALLOC_WITH_NODE)
 #include "node/node_harness.hpp"
@@ -250,6 +254,9 @@ int main() {
 #endif
 #if defined(NOALLOC_HAS_NODE_OP)
   seq_ops_allocate_nothing(golden::kNodeGroup);
+#endif
+#if defined(NOALLOC_HAS_AUTOPILOT)
+  seq_ops_allocate_nothing(golden::kAutopilotGroup);
 #endif
 #if defined(NOALLOC_WITH_NODE)
   node_periods_allocate_nothing();
