@@ -1,0 +1,16 @@
+# The UAV case (issue 11, docs/uav.md): the aircraft model, trim and linearisation.
+formation_add_test(NAME test_aircraft SOURCES ../main.cpp test_aircraft.cpp LIBS formation_world)
+target_compile_definitions(test_aircraft PRIVATE
+  FORMATION_AIRCRAFT_TOML="${CMAKE_SOURCE_DIR}/host_sim/scenarios/aircraft/aerosonde.toml")
+find_package(tomlplusplus REQUIRED)
+target_link_libraries(test_aircraft PRIVATE tomlplusplus::tomlplusplus)
+
+# The NZSP-LQR autopilot design and its double-precision law on both plants.
+formation_add_test(NAME test_autopilot_design SOURCES ../main.cpp test_autopilot_design.cpp LIBS formation_design)
+
+# The fixed-point autopilot against the double-precision oracle.
+formation_add_test(NAME test_autopilot_fixed SOURCES ../main.cpp test_autopilot_fixed.cpp LIBS formation_design formation_core)
+
+# The five-aircraft closed loop and the UAV scenario loader.
+formation_add_test(NAME test_uav_formation SOURCES ../main.cpp test_uav_formation.cpp LIBS formation_design formation_scenario)
+target_compile_definitions(test_uav_formation PRIVATE FORMATION_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/host_sim/scenarios")
