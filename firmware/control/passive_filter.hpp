@@ -23,8 +23,10 @@
 // -> 64-bit product, gives both the state's increment (p rounded to Q32) and the second
 // innovation d - zeta_k = (1 - alpha) e = e - p (p rounded to Q20: no second 64-bit
 // difference and narrowing; |p| <= |e|, so no overflow); the estimate c1 (e - p) + c2 a_r
-// rounded once to Q15.16. Against exact arithmetic the second innovation is within 2^-20
-// (2^-21 from e, 2^-21 from p's rounding). Cost: 3 multiplies per period.
+// rounded once to Q15.16. Against exact arithmetic the second innovation is within
+// dz + 2^-20 (dz: the state's own error bound, 2^-21 + 2^-33 / alpha; 2^-21 from e and
+// 2^-21 from p's rounding), the estimate within c1 (dz + 2^-20) + 2^-17 (tests/unit/
+// control "PassiveFilterMatchesOracle"). Cost: 3 multiplies per period.
 #pragma once
 
 #include <cstdint>

@@ -301,9 +301,10 @@ TEST(Laws, LuenbergerMatchesOracle) {
 // far-out start; the firmware gets d, the slot's step and a_r and keeps zeta = z - S.
 // Fixed code: d - zeta is narrowed to Q20 once (2^-21), the z update product rounded to
 // Q32 (2^-33), with (1 - alpha) contraction: |dz| <= 2^-21 + 2^-33 / alpha; the second
-// innovation (1 - alpha) e is e minus alpha e rounded to Q20 (2^-21 + 2^-21 in all), so
-// the estimate adds c1 (|dz| + 2^-21) (dz >= 2^-21 covers the second 2^-21) and the
-// final 2^-17 narrowing (c1 r + c2 a_r is an exact Q40 sum).
+// innovation (1 - alpha) e is e minus alpha e rounded to Q20: its error is at most
+// (1 - alpha) (dz + 2^-21) + 2^-21 <= dz + 2^-20, so the estimate adds c1 (|dz| + 2^-20)
+// and the final 2^-17 narrowing (c1 r + c2 a_r is an exact Q40 sum). (Before the second
+// innovation was formed from the first, it was narrowed from the new state: dz + 2^-21.)
 TEST(Laws, PassiveFilterMatchesOracle) {
   std::mt19937_64 rng(control_test::test_seed("Laws.PassiveFilterMatchesOracle"));
   for (int trial = 0; trial < 40; ++trial) {
@@ -320,7 +321,7 @@ TEST(Laws, PassiveFilterMatchesOracle) {
     f.reset(zeta0);
     ld z = val(zeta0);  // absolute, relative to base
     const ld dz = std::ldexp(1.0L, -21) + kHalf32 / val(c.alpha);
-    const ld tol = val(c.c1) * (dz + std::ldexp(1.0L, -21)) + kHalf16 + 1e-12L;
+    const ld tol = val(c.c1) * (dz + std::ldexp(1.0L, -20)) + kHalf16 + 1e-12L;
     for (int k = 0; k < 500; ++k) {
       const fx::Pos S_next = pos_near(rng, S.plus(fx::host::to_pos(vs * dt)), 0.01 * std::fabs(vs) * dt);
       const std::int64_t step = S_next.raw - S.raw;
