@@ -391,6 +391,41 @@ TEST(SocketCan, ErrorFramesAreClassified) {
   LONGS_EQUAL(1, b.counters().overruns);
 }
 
+// Every error class the port counts, each sent once through the kernel as an error
+// frame (a TX timeout and a controller TX overflow included), followed by a data frame
+// as the marker that all of them arrived: the counters grow by exactly the row's counts.
+TEST(SocketCan, EveryCountedErrorClassThroughTheKernel) {
+  RawSocket raw("vcan0");
+  CHECK(raw.fd >= 0);
+  CHECK(raw.send_error(CAN_ERR_TX_TIMEOUT, {}));
+  CHECK(raw.send_error(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_TX_OVERFLOW, 0, 0, 0, 0, 0, 0}));
+  CHECK(raw.send_error(CAN_ERR_ACK, {}));
+  CHECK(raw.send_error(CAN_ERR_PROT, {0, 0, CAN_ERR_PROT_BIT1 | CAN_ERR_PROT_TX, 0, 0, 0, 0, 0}));
+  CHECK(raw.send_error(CAN_ERR_PROT, {0, 0, CAN_ERR_PROT_FORM, 0, 0, 0, 0, 0}));
+  CHECK(raw.send_error(CAN_ERR_LOSTARB, {}));  // counted as an error frame only
+  CHECK(a.send(make(0x58, 1, 2)) == CanStatus::ok);
+  CanFrame got;
+  CHECK(receive_wait(b, got) == CanStatus::ok);
+  LONGS_EQUAL(0x58, got.id);
+  const hal::CanCounters c = b.counters();
+  LONGS_EQUAL(6, c.error_frames);
+  LONGS_EQUAL(4, c.tx_errors);  // TX timeout, TX overflow, ACK, PROT_TX
+  LONGS_EQUAL(1, c.rx_errors);  // the form error seen receiving
+  LONGS_EQUAL(0, c.rx_lost);
+  CHECK(b.state() == CanState::error_active);
+
+  // Controller RX overflow, then a data frame: the overrun comes first, at the loss.
+  CHECK(raw.send_error(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_RX_OVERFLOW, 0, 0, 0, 0, 0, 0}));
+  CHECK(a.send(make(0x59, 1, 3)) == CanStatus::ok);
+  CHECK(readable(b.fd(), wait_ms));
+  CHECK(b.receive(got) == CanStatus::overrun);
+  CHECK(receive_wait(b, got) == CanStatus::ok);
+  LONGS_EQUAL(0x59, got.id);
+  LONGS_EQUAL(1, b.counters().rx_lost);
+  LONGS_EQUAL(1, b.counters().overruns);
+  LONGS_EQUAL(7, b.counters().error_frames);
+}
+
 TEST(SocketCan, ErrorFramesCanBeTurnedOff) {
   SocketCanPort quiet;
   hal::SocketCanOptions o;

@@ -395,6 +395,61 @@ TEST(Controller, LuenbergerRateIsThePredictionAndIsPublished) {
   CHECK(limited < 50);  // the comparison above ran on most steps
 }
 
+// Luenberger with the limits active: on a step where the transform limited the command
+// the observer must advance with the input that was applied (the limited (v_dot, omega)
+// mapped back to flat space, FlatnessTransform::effective_input), not with the law's
+// unlimited (u, w). The oracle runs its own transform in lockstep and compares the
+// observer's state on every step, limited or not; the test requires many limited steps
+// on which the applied input differs from the law's (there the two choices differ).
+TEST(Controller, LuenbergerIsFedTheLimitedCommandWhileALimitIsActive) {
+  const fc::ControllerConfig cfg = config(fc::Law::LeaderFollower, fc::RateSource::Luenberger);
+  fc::SlotTrajectory slot = slot_for(cfg);
+  fc::ControllerInit init;
+  init.obs_p = {to_pos(0.05), to_pos(-0.02)};
+  init.obs_v = {to_q<16>(0.6), to_q<16>(0.05)};
+  fc::VehicleController vc;
+  CHECK(vc.configure(cfg, init) == fc::ConfigError::Ok);
+  fc::LuenbergerObserver ox, oy;
+  fc::FlatnessTransform tf(cfg.transform);
+  int limited = 0, differs = 0, unlimited = 0;
+  for (std::uint32_t k = 0; k < 120; ++k) {
+    fc::ControllerInput in = input(k, slot);
+    // near the slot for 40 steps (small commands: mostly unlimited), then far from it
+    // (large commands: limited), then far on the other side
+    const double off = k < 40 ? 0.05 + 0.001 * k : (k < 80 ? 1.5 : -1.2);
+    in.x = in.slot.axis[0].p.plus(to_q<16>(off));
+    in.y = in.slot.axis[1].p.plus(to_q<16>(-0.6 * off));
+    const fx::Dist dx = fx::delta<16>(in.x, in.slot.axis[0].p), dy = fx::delta<16>(in.y, in.slot.axis[1].p);
+    if (k == 0) {
+      ox.reset(dx + fx::delta<16>(init.obs_p[0], fx::Pos{}), init.obs_v[0] - in.slot.axis[0].v);
+      oy.reset(dy + fx::delta<16>(init.obs_p[1], fx::Pos{}), init.obs_v[1] - in.slot.axis[1].v);
+    }
+    const fc::ControllerOutput o = vc.step(in);
+    const fc::TransformResult tr = tf.step(o.u, o.w, in.slot.axis[0].v + ox.rate(), in.slot.axis[1].v + oy.rate());
+    CHECK(tr.v_dot == o.v_dot);
+    CHECK(tr.omega == o.omega);
+    CHECK_EQUAL(tr.flags, o.flags);
+    fx::Accel ue = o.u, we = o.w;
+    if ((tr.flags & (fc::kAccelLimited | fc::kOmegaLimited)) != 0) {
+      fc::FlatnessTransform::effective_input(tr, ue, we);
+      ++limited;
+      if (ue != o.u || we != o.w) ++differs;
+    } else {
+      ++unlimited;
+    }
+    ox.update(cfg.luenberger, dx, ue - in.slot.axis[0].a);
+    oy.update(cfg.luenberger, dy, we - in.slot.axis[1].a);
+    CHECK_EQUAL(ox.rate_q32(), vc.observer(0).rate_q32());
+    CHECK_EQUAL(ox.deviation_q32(), vc.observer(0).deviation_q32());
+    CHECK_EQUAL(oy.rate_q32(), vc.observer(1).rate_q32());
+    CHECK_EQUAL(oy.deviation_q32(), vc.observer(1).deviation_q32());
+  }
+  std::printf("\n  limited %d (applied input differs on %d), unlimited %d\n", limited, differs, unlimited);
+  CHECK(limited >= 40);   // compared on the limited steps...
+  CHECK(differs >= 40);   // ...where the limited input is not the law's
+  CHECK(unlimited >= 10);  // and on unlimited ones
+}
+
 // Passive filter at steady state inside the controller, far out (x ~ 1e5): a vehicle on
 // a constant-acceleration trajectory (acceleration a = the reference's, speed 30 vs the
 // reference's 29), filter started by design::passive_initial_z (the discrete steady

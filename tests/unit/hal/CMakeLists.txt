@@ -3,7 +3,7 @@
 formation_add_test(NAME test_hal_fake SOURCES ../main.cpp test_fake_bus.cpp
   LIBS formation_hal_fake formation_firmware_flags)
 if(TARGET formation_hal_linux)
-  formation_add_test(NAME test_hal_linux SOURCES ../main.cpp test_linux_clock.cpp
+  formation_add_test(NAME test_hal_linux SOURCES ../main.cpp test_linux_clock.cpp test_socketcan_errors.cpp
     LIBS formation_hal_linux)
 endif()
 formation_add_test(NAME test_hal_bxcan SOURCES ../main.cpp test_bxcan.cpp

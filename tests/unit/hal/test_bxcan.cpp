@@ -457,3 +457,47 @@ TEST(BxCan, InvalidFrameTouchesNoMailbox) {
   CHECK(can->send(f) == CanStatus::invalid_frame);
   LONGS_EQUAL(0, m->log.size());
 }
+
+// Every last-error code of RM0090 (ESR.LEC, 1..6) against its counter: the three a
+// transmitter alone can see (ACK, bit recessive, bit dominant) count as tx_errors, the
+// three of the received bit stream (stuff, form, CRC) as rx_errors; each one is one
+// error_frame, sampled by receive() and by send() alike. LEC 0 (none) and 7 (set by
+// software: consumed) count nothing.
+TEST(BxCan, EveryLastErrorCodeCountsInItsDirection) {
+  struct Row {
+    r::Lec lec;
+    std::uint32_t tx, rx;
+  };
+  const Row rows[] = {{r::Lec::none, 0, 0},          {r::Lec::stuff, 0, 1},
+                      {r::Lec::form, 0, 1},          {r::Lec::ack, 1, 0},
+                      {r::Lec::bit_recessive, 1, 0}, {r::Lec::bit_dominant, 1, 0},
+                      {r::Lec::crc, 0, 1},           {r::Lec::software, 0, 0}};
+  for (const bool via_send : {false, true}) {
+    for (const Row& row : rows) {
+      BxCanModel mm;
+      BxCan<BxCanModel> c(mm);
+      CHECK(c.init(BxCanConfig{}) == CanStatus::ok);
+      const hal::CanCounters before = c.counters();
+      mm.set_esr(0, 0, false, false, static_cast<std::uint32_t>(row.lec));
+      if (via_send) {
+        CHECK(c.send(make(0x10, 2)) == CanStatus::ok);
+      } else {
+        CanFrame got;
+        CHECK(c.receive(got) == CanStatus::empty);
+      }
+      const hal::CanCounters after = c.counters();
+      const std::uint32_t counted = row.tx + row.rx;
+      UNSIGNED_LONGS_EQUAL_TEXT(counted, after.error_frames - before.error_frames, "error_frames");
+      UNSIGNED_LONGS_EQUAL_TEXT(row.tx, after.tx_errors - before.tx_errors, "tx_errors");
+      UNSIGNED_LONGS_EQUAL_TEXT(row.rx, after.rx_errors - before.rx_errors, "rx_errors");
+      // A counted code is consumed (LEC = 7 written back); a second sample adds nothing.
+      if (counted != 0) {
+        LONGS_EQUAL(static_cast<std::uint32_t>(r::Lec::software), (mm.esr & r::ESR_LEC) >> r::ESR_LEC_shift);
+      }
+      CanFrame got;
+      CHECK(c.receive(got) == CanStatus::empty);
+      UNSIGNED_LONGS_EQUAL(after.error_frames, c.counters().error_frames);
+      expect_no_violations(mm);
+    }
+  }
+}

@@ -239,6 +239,40 @@ TEST(NodeRejects, StaleFrame) {
   }, one(proto::Reject::stale, 1));
 }
 
+// REF_CHECK frames that do not decode are rejected and counted like any other frame:
+// reserved bits 44..47 set (out_of_range), a short one (wrong_length); a good one from
+// another node with the right check value is used, not counted (checked through the
+// twin: it changes nothing).
+TEST(NodeRejects, MalformedRefCheckIsCounted) {
+  twin_run([](std::uint32_t k, const hal::CanFrame& g) {
+    std::vector<hal::CanFrame> v;
+    (void)g;
+    if (k == kBadTick) {
+      const scenario::Scenario s = nodetest::chain_scenario();
+      proto::RefCheck rc;
+      rc.node = 1;
+      rc.seq = 3;
+      rc.check = vehicle::make_node_config(s, 2).ref_check;
+      const hal::CanFrame ok = proto::encode(rc).frame;
+      v.push_back(ok);  // good: used
+      hal::CanFrame f = ok;
+      std::uint64_t w = proto::bits::load_le(f.data, f.len);
+      proto::bits::put(w, 44, 4, 0x5);
+      proto::bits::store_le(w, f.data, f.len);
+      v.push_back(f);  // reserved bits set
+      f = ok;
+      f.len = 5;
+      v.push_back(f);  // too short
+    }
+    return v;
+  }, [] {
+    Counts c{};
+    c[static_cast<std::size_t>(proto::Reject::out_of_range)] = 1;
+    c[static_cast<std::size_t>(proto::Reject::wrong_length)] = 1;
+    return c;
+  }());
+}
+
 TEST(NodeRejects, EveryReasonOnceAndTheStatusFrameCarriesTheCounts) {
   Counts expected{};
   for (auto& c : expected) c = 1;

@@ -93,6 +93,10 @@ const std::vector<Case> kCases = {
      "x.toml:4:8: sim.mode: unknown value \"fast\" (expected one of \"lockstep\", \"realtime\")"},
     {3, "duration = 2.0\ncontrol_rate_hz = 0", "x.toml:4:19: sim.control_rate_hz: must be in [1, 10000], got 0"},
     {12, "id = 0", "x.toml:12:6: vehicles[0].id: must be in [1, 63], got 0"},
+    {3, "duration = 2.0\ncontrol_rate_hz = 10001", "x.toml:4:19: sim.control_rate_hz: must be in [1, 10000], got 10001"},
+    // the guard on the number of periods (duration * control_rate_hz <= 1e8)
+    {3, "duration = 20000.0\ncontrol_rate_hz = 10000", "x.toml:3:12: sim.duration: duration * control_rate_hz exceeds 1e8 periods"},
+    {3, "duration = 10000.0001\ncontrol_rate_hz = 10000", "x.toml:3:12: sim.duration: duration * control_rate_hz exceeds 1e8 periods"},
     {1, "plant = \"aircraft\"", "x.toml:1:9: plant: unknown value \"aircraft\" (expected one of \"unicycle\")"},
     // cross-checks: ids, leads, topology, gain patterns
     {17, "id = 1", "x.toml:17:6: vehicles[1].id: duplicate vehicle id 1 (also vehicles[0])"},
@@ -161,6 +165,13 @@ TEST(ScenarioErrors, EachBrokenFileNamesFileLineColumnAndKey) {
     }
   }
   LONGS_EQUAL(0, failures);
+}
+
+// The guard's bound itself is allowed: 1e8 periods exactly (10000 TU at 10 kHz).
+TEST(ScenarioErrors, TheLargestPeriodCountIsAccepted) {
+  const auto s = scenario::load_string(mutate(3, "duration = 10000.0\ncontrol_rate_hz = 10000"), "x.toml");
+  LONGS_EQUAL(100000000, s.sim.ticks());
+  LONGS_EQUAL(10000, s.sim.control_rate_hz);
 }
 
 TEST(ScenarioErrors, ErrorCarriesItsParts) {
