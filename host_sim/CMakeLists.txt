@@ -4,7 +4,11 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-foreach(dir design world scenario sim vehicle apps tools batch)
+set(_host_sim_dirs design world scenario sim vehicle apps tools batch)
+if(FORMATION_FUZZ)  # the fuzz targets need the node configuration builder only
+  set(_host_sim_dirs design world scenario vehicle)
+endif()
+foreach(dir ${_host_sim_dirs})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

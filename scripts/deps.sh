@@ -10,6 +10,7 @@ FORMATION_PACKAGES=(
   python3 python3-can python3-canmatrix python3-matplotlib python3-numpy
   user-mode-linux kmod iproute2 can-utils
   qemu-system-arm
+  clang libclang-rt-14-dev
 )
 
 formation_install_deps() {

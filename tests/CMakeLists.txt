@@ -19,7 +19,7 @@ function(formation_add_test)
   set_tests_properties(${T_NAME} PROPERTIES LABELS "unit;${T_LABELS}")
 endfunction()
 
-foreach(dir unit integration)
+foreach(dir unit integration fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
