@@ -86,6 +86,9 @@ TEST(BxCanBitTiming, ExactEightySevenPointFiveWhereTheClockAllowsIt) {
 
 TEST(BxCanBitTiming, UnreachableRatesAreRefused) {
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 3'000'000).prescaler);  // above 1 Mbit/s
+  // 2 Mbit/s would divide exactly (21 tq at BRP 1): refused as above classical CAN's 1 Mbit/s
+  LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 2'000'000).prescaler);
+  LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 1'000'001).prescaler);
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 900'000).prescaler);    // 46.7 clocks per bit
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 0).prescaler);
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 33'333).prescaler);     // not exact
@@ -405,6 +408,8 @@ TEST(BxCan, FifoOverrunIsReportedAndCleared) {
   }
   CHECK(can->receive(got) == CanStatus::empty);
   LONGS_EQUAL(1, can->counters().overruns);
+  LONGS_EQUAL(1, can->counters().rx_lost);  // at least one frame lost (the replaced one)
+  LONGS_EQUAL(3, can->counters().rx_frames);
 }
 
 TEST(BxCan, ErrorStatesFromEsr) {
