@@ -5,6 +5,8 @@
 # logs in build/fuzz/longrun/<target>.log. A crash stops that target and leaves
 # crash-* in build/fuzz/longrun/<target>/; the script's status is then 1.
 # Usage: tests/fuzz/long_run.sh [RUNS] [TARGETS...]   (default 10000000; codec node scenario)
+# MAX_TIME=s in the environment also bounds each target's run to s seconds (whichever
+# of RUNS and MAX_TIME comes first; the log's stat::number_of_executed_units says which).
 # Needs the fuzz preset built: cmake --preset fuzz && cmake --build --preset fuzz
 set -u
 cd "$(dirname "$0")/../.."
@@ -16,10 +18,11 @@ status=0
 for t in $targets; do
   mkdir -p "$out/$t/corpus"
   extra=""
+  [ -n "${MAX_TIME:-}" ] && extra="-max_total_time=$MAX_TIME"
   case $t in
-    node) extra="-max_len=1024" ;;            # up to ~1000 periods per input
-    scenario) extra="-max_len=8192 -dict=tests/fuzz/scenario.dict" ;;
-    codec) extra="-max_len=4096" ;;
+    node) extra="$extra -max_len=1024" ;;            # up to ~1000 periods per input
+    scenario) extra="$extra -max_len=8192 -dict=tests/fuzz/scenario.dict" ;;
+    codec) extra="$extra -max_len=4096" ;;
   esac
   echo "=== fuzz_$t: $runs runs ($(date -u +%FT%TZ))"
   start=$(date +%s)

@@ -86,6 +86,7 @@ const std::vector<Case> kCases = {
     {2, "sim = 3", "x.toml:2:7: sim: expected a table, got an integer"},
     // out of range / invalid values
     {3, "duration = -1.0", "x.toml:3:12: sim.duration: must be in [0, 1e+06], got -1"},
+    {3, "duration = 0.0", "x.toml:3:12: sim.duration: must be > 0"},
     {5, "case = 5", "x.toml:5:8: law.case: must be in [1, 4], got 5"},
     {9, "a_max = 0", "x.toml:9:9: limits.a_max: must be in (0, 1e+06], got 0"},
     {3, "duration = nan", "x.toml:3:12: sim.duration: must be finite"},
