@@ -86,6 +86,9 @@ TEST(BxCanBitTiming, ExactEightySevenPointFiveWhereTheClockAllowsIt) {
 
 TEST(BxCanBitTiming, UnreachableRatesAreRefused) {
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 3'000'000).prescaler);  // above 1 Mbit/s
+  // 2 Mbit/s would divide exactly (21 tq at BRP 1): refused as above classical CAN's 1 Mbit/s
+  LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 2'000'000).prescaler);
+  LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 1'000'001).prescaler);
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 900'000).prescaler);    // 46.7 clocks per bit
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 0).prescaler);
   LONGS_EQUAL(0, hal::stm32f4::bit_timing(42'000'000, 33'333).prescaler);     // not exact
@@ -405,6 +408,8 @@ TEST(BxCan, FifoOverrunIsReportedAndCleared) {
   }
   CHECK(can->receive(got) == CanStatus::empty);
   LONGS_EQUAL(1, can->counters().overruns);
+  LONGS_EQUAL(1, can->counters().rx_lost);  // at least one frame lost (the replaced one)
+  LONGS_EQUAL(3, can->counters().rx_frames);
 }
 
 TEST(BxCan, ErrorStatesFromEsr) {
@@ -456,4 +461,48 @@ TEST(BxCan, InvalidFrameTouchesNoMailbox) {
   f.len = 9;
   CHECK(can->send(f) == CanStatus::invalid_frame);
   LONGS_EQUAL(0, m->log.size());
+}
+
+// Every last-error code of RM0090 (ESR.LEC, 1..6) against its counter: the three a
+// transmitter alone can see (ACK, bit recessive, bit dominant) count as tx_errors, the
+// three of the received bit stream (stuff, form, CRC) as rx_errors; each one is one
+// error_frame, sampled by receive() and by send() alike. LEC 0 (none) and 7 (set by
+// software: consumed) count nothing.
+TEST(BxCan, EveryLastErrorCodeCountsInItsDirection) {
+  struct Row {
+    r::Lec lec;
+    std::uint32_t tx, rx;
+  };
+  const Row rows[] = {{r::Lec::none, 0, 0},          {r::Lec::stuff, 0, 1},
+                      {r::Lec::form, 0, 1},          {r::Lec::ack, 1, 0},
+                      {r::Lec::bit_recessive, 1, 0}, {r::Lec::bit_dominant, 1, 0},
+                      {r::Lec::crc, 0, 1},           {r::Lec::software, 0, 0}};
+  for (const bool via_send : {false, true}) {
+    for (const Row& row : rows) {
+      BxCanModel mm;
+      BxCan<BxCanModel> c(mm);
+      CHECK(c.init(BxCanConfig{}) == CanStatus::ok);
+      const hal::CanCounters before = c.counters();
+      mm.set_esr(0, 0, false, false, static_cast<std::uint32_t>(row.lec));
+      if (via_send) {
+        CHECK(c.send(make(0x10, 2)) == CanStatus::ok);
+      } else {
+        CanFrame got;
+        CHECK(c.receive(got) == CanStatus::empty);
+      }
+      const hal::CanCounters after = c.counters();
+      const std::uint32_t counted = row.tx + row.rx;
+      UNSIGNED_LONGS_EQUAL_TEXT(counted, after.error_frames - before.error_frames, "error_frames");
+      UNSIGNED_LONGS_EQUAL_TEXT(row.tx, after.tx_errors - before.tx_errors, "tx_errors");
+      UNSIGNED_LONGS_EQUAL_TEXT(row.rx, after.rx_errors - before.rx_errors, "rx_errors");
+      // A counted code is consumed (LEC = 7 written back); a second sample adds nothing.
+      if (counted != 0) {
+        LONGS_EQUAL(static_cast<std::uint32_t>(r::Lec::software), (mm.esr & r::ESR_LEC) >> r::ESR_LEC_shift);
+      }
+      CanFrame got;
+      CHECK(c.receive(got) == CanStatus::empty);
+      UNSIGNED_LONGS_EQUAL(after.error_frames, c.counters().error_frames);
+      expect_no_violations(mm);
+    }
+  }
 }
