@@ -12,6 +12,7 @@
 #include "golden/generated.hpp"
 #include "golden/golden.hpp"
 #include "golden/ops_autopilot.hpp"
+#include "bench_stats.hpp"
 #include "target.hpp"
 
 namespace apbench {
@@ -107,16 +108,7 @@ float wrapf(float a) noexcept {
   return a.step(in);
 }
 
-struct Stats {
-  std::uint32_t n = 0, min = 0xFFFFFFFFU, max = 0, sum = 0;
-  void add(std::uint32_t v) noexcept {
-    ++n;
-    sum += v;
-    if (v < min) min = v;
-    if (v > max) max = v;
-  }
-  [[nodiscard]] std::uint32_t mean() const noexcept { return n == 0 ? 0U : (sum + n / 2U) / n; }
-};
+using bench::Stats;  // bench_stats.hpp
 
 float absf(float v) noexcept { return v < 0.0f ? -v : v; }
 

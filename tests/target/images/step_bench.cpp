@@ -41,6 +41,7 @@
 #include "protocol/state_dev.hpp"
 #include "autopilot_bench.hpp"
 #include "step_float.hpp"
+#include "bench_stats.hpp"
 #include "target.hpp"
 
 namespace {
@@ -75,16 +76,7 @@ class BenchPort final : public hal::CanPort {
 
 // ------------------------------------------------------------------ statistics
 
-struct Stats {
-  std::uint32_t n = 0, min = 0xFFFFFFFFU, max = 0, sum = 0;
-  void add(std::uint32_t v) noexcept {
-    ++n;
-    sum += v;
-    if (v < min) min = v;
-    if (v > max) max = v;
-  }
-  [[nodiscard]] std::uint32_t mean() const noexcept { return n == 0 ? 0U : (sum + n / 2U) / n; }
-};
+using bench::Stats;  // bench_stats.hpp
 
 /// a / b with two decimals ("1.23").
 void write_ratio(std::uint32_t a, std::uint32_t b) {
