@@ -263,7 +263,11 @@ bool VehicleNode::send(const proto::EncodeResult& r) noexcept {
     ++counters_.tx_failures;
     return false;
   }
-  if (bus_.send(r.frame) != hal::CanStatus::ok) {
+  return send(r.frame);
+}
+
+bool VehicleNode::send(const hal::CanFrame& f) noexcept {
+  if (bus_.send(f) != hal::CanStatus::ok) {
     ++counters_.tx_failures;
     return false;
   }
@@ -301,13 +305,7 @@ void VehicleNode::publish_state(std::uint32_t now) noexcept {
   const std::uint8_t clamped = proto::wire::pack_state_dev(
       tx_, cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
   if (clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
-  if (bus_.send(tx_) != hal::CanStatus::ok) {
-    ++counters_.tx_failures;
-    report_.published = false;
-    return;
-  }
-  ++counters_.tx_frames;
-  report_.published = true;
+  report_.published = send(tx_);
 }
 
 proto::Status VehicleNode::status_message() const noexcept {

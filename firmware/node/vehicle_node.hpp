@@ -164,6 +164,7 @@ class VehicleNode {
   void send_ref_check() noexcept;
   void schedule(std::uint32_t now) noexcept;
   bool send(const proto::EncodeResult& r) noexcept;
+  bool send(const hal::CanFrame& f) noexcept;  ///< counted in tx_frames / tx_failures
   [[nodiscard]] bool fresh(const Stream& s, std::uint32_t now) const noexcept;
   [[nodiscard]] proto::CanState can_state() const noexcept;
 

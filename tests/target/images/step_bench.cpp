@@ -78,14 +78,7 @@ class BenchPort final : public hal::CanPort {
 
 using bench::Stats;  // bench_stats.hpp
 
-/// a / b with two decimals ("1.23").
-void write_ratio(std::uint32_t a, std::uint32_t b) {
-  const std::uint32_t r = b == 0 ? 0U : (a * 100U + b / 2U) / b;
-  target::write_u(r / 100U);
-  target::write(".");
-  if (r % 100U < 10U) target::write("0");
-  target::write_u(r % 100U);
-}
+using bench::write_ratio;
 
 // ------------------------------------------------------------------ the fixed step
 
@@ -305,14 +298,7 @@ void run_case(const char* what, const char* set_name, fc::Law law, fc::RateSourc
   target::write("\n");
   target::write("range ");
   target::write(what);
-  target::write(" instr fixed min/max ");
-  target::write_u(fixed.min);
-  target::write("/");
-  target::write_u(fixed.max);
-  target::write(", float min/max ");
-  target::write_u(flt.min);
-  target::write("/");
-  target::write_u(flt.max);
+  bench::write_ranges(fixed, flt);
   target::write(", worst float-vs-fixed error / tolerance ");
   target::write_u(static_cast<std::uint32_t>(g_worst * 1000.0f));
   target::write("/1000\n");
