@@ -6,8 +6,12 @@
 #   3. flies all studies with formation-batch into $OUT_DIR (default $BUILD_DIR/reproduction),
 #   4. writes the tables into docs/reproduction.md between its markers and the figures
 #      into docs/figures/ (analyse.py).
-# About 1-2 minutes on 2 cores. Usage: host_sim/experiments/reproduce.sh
+#   5. fits the choices the paper leaves unpublished to its numbers (fit.py): a reduced sweep
+#      by default, the full one with --full (docs/reproduction.md says how long each takes).
+# About 3-4 minutes on 2 cores (reduced fit). Usage: host_sim/experiments/reproduce.sh [--full]
 set -eu
+FULL=
+if [ "${1:-}" = "--full" ]; then FULL=--full; fi
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${BUILD_DIR:-$ROOT/build/host}
 OUT=${OUT_DIR:-$BUILD/reproduction}
@@ -49,3 +53,5 @@ cat "$OUT/bench.txt"
 
 $PY "$E/analyse.py" --results "$OUT" --doc "$ROOT/docs/reproduction.md" --figures "$ROOT/docs/figures" \
   --bench "$OUT/bench.txt"
+$PY "$E/fit.py" $FULL --batch "$B" --work "$OUT/fit" --threads "$THREADS" --doc "$ROOT/docs/reproduction.md" \
+  --figures "$ROOT/docs/figures"

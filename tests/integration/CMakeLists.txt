@@ -120,3 +120,11 @@ add_test(NAME batch_shards_dask
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_shards.sh $<TARGET_FILE:formation-batch>
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch_shards)
 set_tests_properties(batch_shards_dask PROPERTIES LABELS "integration" TIMEOUT 300)
+
+# The fit of the paper's unpublished choices (host_sim/experiments/fit.py, docs/reproduction.md):
+# its "previous" column flies exactly the runs of make_experiments.py's Table 1 files, and its
+# refinement never ends above where it started.
+add_test(NAME fit_check
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/host_sim/experiments/fit.py --check
+          --batch $<TARGET_FILE:formation-batch> --work ${CMAKE_CURRENT_BINARY_DIR}/fit_check --threads 2)
+set_tests_properties(fit_check PROPERTIES LABELS "integration" TIMEOUT 300)
