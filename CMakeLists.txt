@@ -20,6 +20,12 @@ endif()
 
 add_subdirectory(firmware)
 add_subdirectory(hal)
+# Install rules, the exported formation:: targets and their in-tree aliases.
+include(FormationPackage)
+# Used through add_subdirectory / FetchContent: the libraries only, no tests or tools.
+if(NOT PROJECT_IS_TOP_LEVEL)
+  return()
+endif()
 option(FORMATION_FUZZ "Build only the libFuzzer targets (preset fuzz, clang; tests/fuzz)" OFF)
 if(NOT FORMATION_TARGET AND FORMATION_FUZZ)
   enable_testing()
@@ -37,3 +43,5 @@ else()
     add_subdirectory(firmware/board/stm32f405)
   endif()
 endif()
+# The installed package and the examples built against it (label package, docs/porting.md).
+add_subdirectory(tests/package)

@@ -11,7 +11,9 @@ target_compile_options(formation_warnings INTERFACE
 add_library(formation_firmware_flags INTERFACE)
 target_compile_options(formation_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>)
-target_link_libraries(formation_firmware_flags INTERFACE formation_warnings)
+# BUILD_INTERFACE: the project's -Werror set is for its own code, not for a consumer of
+# the installed package (cmake/FormationPackage.cmake exports formation::firmware_flags).
+target_link_libraries(formation_firmware_flags INTERFACE $<BUILD_INTERFACE:formation_warnings>)
 
 # Host tools: modern C++ with Debian libraries; strict but without -Wconversion,
 # which third-party headers (Eigen, toml++) do not satisfy.

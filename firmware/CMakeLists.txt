@@ -1,7 +1,7 @@
 # The firmware core: header-mostly, no heap, no exceptions, no floating point.
 # Each module folder below adds its sources to formation_core.
 add_library(formation_core STATIC)
-target_include_directories(formation_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(formation_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 # On the host the no-exceptions/no-RTTI code-generation flags apply to the core's own
 # sources only: host consumers (gain design, CLI11 apps) need exceptions. Cross builds
 # keep them public so everything in an image follows the firmware language subset.

@@ -1,9 +1,9 @@
 # Hardware abstraction: interfaces (include/), Linux SocketCAN adapter, test fake,
 # and the STM32F4 bxCAN register-level driver.
 add_library(formation_hal_api INTERFACE)
-target_include_directories(formation_hal_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # The sensor and actuator interfaces carry fx:: fixed-point types (firmware/fixed).
-target_include_directories(formation_hal_api INTERFACE ${CMAKE_SOURCE_DIR}/firmware)
+target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware>)
 
 set(_hal_dirs fake stm32f4)
 if(NOT FORMATION_TARGET)

@@ -1,0 +1,31 @@
+# ctest helper: install this build into a fresh PREFIX and check the package's layout
+# (config, version file, targets, one library per expected component, headers).
+#   -DBUILD_DIR=<build> -DPREFIX=<dir> -DLIBS=<libformation_x.a;...> -DHEADERS=<rel;...>
+file(REMOVE_RECURSE ${PREFIX})
+execute_process(COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} RESULT_VARIABLE rc
+  OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "cmake --install ${BUILD_DIR} failed (${rc})")
+endif()
+foreach(f lib/cmake/formation/formationConfig.cmake lib/cmake/formation/formationConfigVersion.cmake
+    lib/cmake/formation/formationTargets.cmake)
+  if(NOT EXISTS ${PREFIX}/${f})
+    message(FATAL_ERROR "installed package lacks ${f}")
+  endif()
+endforeach()
+foreach(l ${LIBS})
+  if(NOT EXISTS ${PREFIX}/lib/${l})
+    message(FATAL_ERROR "installed package lacks lib/${l}")
+  endif()
+endforeach()
+foreach(h ${HEADERS})
+  if(NOT EXISTS ${PREFIX}/include/${h})
+    message(FATAL_ERROR "installed package lacks include/${h}")
+  endif()
+endforeach()
+foreach(l ${ABSENT})
+  if(EXISTS ${PREFIX}/lib/${l})
+    message(FATAL_ERROR "lib/${l} must not be in this package")
+  endif()
+endforeach()
+message(STATUS "installed ${BUILD_DIR} into ${PREFIX}")
