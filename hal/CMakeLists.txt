@@ -1,11 +1,11 @@
 # Hardware abstraction: interfaces (include/), Linux SocketCAN adapter, test fake,
-# and the STM32F4 bxCAN register-level driver.
+# the STM32F4 bxCAN and STM32G4 FDCAN register-level drivers.
 add_library(formation_hal_api INTERFACE)
 target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 # The sensor and actuator interfaces carry fx:: fixed-point types (firmware/fixed).
 target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware>)
 
-set(_hal_dirs fake stm32f4)
+set(_hal_dirs fake stm32f4 stm32g4)
 if(NOT FORMATION_TARGET)
   list(APPEND _hal_dirs linux)
 endif()

@@ -64,7 +64,8 @@ if(FORMATION_TARGET)
     add_test(NAME package.absent_component COMMAND ${CMAKE_COMMAND} -S ${_here}/absent_component
       -B ${_work}/absent_component -G Ninja -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_TOOLCHAIN_FILE=${_toolchain})
     set_tests_properties(package.absent_component PROPERTIES LABELS "package" FIXTURES_REQUIRED formation_package
-      PASS_REGULAR_EXPRESSION "component hal_socketcan is absent from this cortex-m4f package: SocketCAN is Linux-only")
+      # CMake wraps the message: any run of blanks may be a line break.
+      PASS_REGULAR_EXPRESSION "component[ \n]+hal_socketcan[ \n]+is[ \n]+absent[ \n]+from[ \n]+this[ \n]+cortex-m4f[ \n]+package:[ \n]+SocketCAN[ \n]+is[ \n]+Linux-only")
   endif()
 else()
   formation_example_test(example_host EXAMPLE host ARGS -DPREFIX=${_prefix} -DBUILD_TYPE=RelWithDebInfo

@@ -8,3 +8,5 @@ if(TARGET formation_hal_linux)
 endif()
 formation_add_test(NAME test_hal_bxcan SOURCES ../main.cpp test_bxcan.cpp
   LIBS formation_hal_stm32f4)
+formation_add_test(NAME test_hal_fdcan SOURCES ../main.cpp test_fdcan.cpp
+  LIBS formation_hal_stm32g4)
