@@ -41,6 +41,7 @@ else()
   # The STM32F405 board image (docs/board.md): a Cortex-M4F part, so that preset only.
   if(FORMATION_CPU STREQUAL "cortex-m4f")
     add_subdirectory(firmware/board/stm32f405)
+    add_subdirectory(firmware/board/stm32g474)  # CAN FD (FDCAN), docs/board.md
   endif()
 endif()
 # The installed package and the examples built against it (label package, docs/porting.md).
