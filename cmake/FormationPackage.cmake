@@ -24,6 +24,7 @@ set(_formation_exports
   formation_hal_api hal_api
   formation_core core
   formation_hal_fake hal_fake
+  formation_hal_conformance hal_conformance
   formation_hal_linux hal_socketcan
   formation_hal_stm32f4 hal_stm32f4
   formation_hal_stm32g4 hal_stm32g4)
@@ -86,7 +87,7 @@ endif()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/firmware/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp" PATTERN "board" EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(_impl fake linux stm32f4 stm32g4)
+foreach(_impl fake conformance linux stm32f4 stm32g4)
   if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/hal/${_impl}/include)
     if((_impl STREQUAL "linux" AND NOT TARGET formation_hal_linux) OR
        (_impl STREQUAL "stm32g4" AND NOT TARGET formation_hal_stm32g4))
@@ -95,10 +96,6 @@ foreach(_impl fake linux stm32f4 stm32g4)
     install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/${_impl}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   endif()
 endforeach()
-# The HAL conformance checks (docs/porting.md) are headers a port runs on its hardware.
-if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/hal/conformance/include)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/hal/conformance/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-endif()
 
 install(TARGETS ${_formation_install_targets} EXPORT formationTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -5,7 +5,7 @@ target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${CMAKE
 # The sensor and actuator interfaces carry fx:: fixed-point types (firmware/fixed).
 target_include_directories(formation_hal_api INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware>)
 
-set(_hal_dirs fake stm32f4 stm32g4)
+set(_hal_dirs fake stm32f4 stm32g4 conformance)
 if(NOT FORMATION_TARGET)
   list(APPEND _hal_dirs linux)
 endif()

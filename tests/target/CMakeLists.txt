@@ -73,6 +73,10 @@ target_include_directories(step_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 set_source_files_properties(images/step_float.cpp images/autopilot_bench.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 add_dependencies(step_bench golden_host)
 
+# The HAL conformance checks (docs/porting.md, "Checking a port") on this CPU.
+formation_add_target_test(NAME hal_conformance SOURCES images/hal_conformance.cpp
+  LIBS formation_hal_conformance formation_hal_fake)
+
 # The control core as a node links it, with only the BSP around it (size report).
 formation_add_target_test(NAME footprint SOURCES images/footprint_main.cpp LIBS formation_core)
 target_include_directories(footprint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -10,3 +10,9 @@ formation_add_test(NAME test_hal_bxcan SOURCES ../main.cpp test_bxcan.cpp
   LIBS formation_hal_stm32f4)
 formation_add_test(NAME test_hal_fdcan SOURCES ../main.cpp test_fdcan.cpp
   LIBS formation_hal_stm32g4)
+# The conformance checks (hal/conformance) pass on the fake bus and the Linux tick and
+# find seeded defects (docs/porting.md).
+if(TARGET formation_hal_linux)
+  formation_add_test(NAME test_hal_conformance SOURCES ../main.cpp test_conformance.cpp
+    LIBS formation_hal_conformance formation_hal_fake formation_hal_linux)
+endif()
