@@ -2,10 +2,13 @@
 # build into build/<preset>/package-install, then configure and build the examples out
 # of tree against it, as a user would (docs/porting.md, "Using the package").
 #   host:          package.install, package.example_host
+#   host:          + package.example_host_vcan (the host example on vcan0 in uml-run)
 #   cortex-m4f:    package.install, package.example_firmware (STM32F405 image, linked),
-#                  package.absent_component (a component this build lacks is an error)
+#                  package.port_template, package.absent_component (a component this
+#                  build lacks is an error that names the reason)
 #   cortex-m0plus: package.install, package.example_firmware (generic M0+ image),
-#                  package.example_firmware_subdir (the same through add_subdirectory)
+#                  package.port_template, package.example_firmware_subdir (the example
+#                  through add_subdirectory of this tree instead of the package)
 # Not in host-sanitize (its libraries need the ASan runtime; the examples do not change
 # with sanitizers) nor in fuzz.
 if(FORMATION_SANITIZE OR FORMATION_FUZZ)
@@ -53,6 +56,9 @@ if(FORMATION_TARGET)
   endif()
   formation_example_test(example_firmware EXAMPLE firmware ARGS -DPREFIX=${_prefix}
     -DTOOLCHAIN=${_toolchain} -DBUILD_TYPE=MinSizeRel "-DEXPECT=${_elf}")
+  # The port template (docs/porting.md) compiles as it is, for this CPU.
+  formation_example_test(port_template EXAMPLE port_template ARGS -DPREFIX=${_prefix}
+    -DTOOLCHAIN=${_toolchain} -DBUILD_TYPE=MinSizeRel "-DEXPECT=libmyboard_port.a")
   if(FORMATION_CPU STREQUAL "cortex-m0plus")
     # add_subdirectory of this tree instead of the installed package.
     formation_example_test(example_firmware_subdir EXAMPLE firmware ARGS -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
