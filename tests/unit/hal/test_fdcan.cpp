@@ -123,9 +123,22 @@ TEST(FdCanBitTiming, ClassicalOnlyUsesTheNominalPrescalerRange) {
   const FdTiming t = hal::stm32g4::fd_bit_timing(170'000'000, 1'000'000, 0);
   CHECK(t.valid());
   CHECK(t.nominal == (PhaseTiming{1, 135, 34, 34}));
+  UNSIGNED_LONGS_EQUAL((33u << 25) | (134u << 8) | 33u, hal::stm32g4::nbtp_value(t));
   LONGS_EQUAL(0, t.data.prescaler);
   CHECK_FALSE(t.tdc);
   UNSIGNED_LONGS_EQUAL(g::DBTP_reset_value, hal::stm32g4::dbtp_value(t));
+}
+
+TEST(FdCanBitTiming, HsiFallbackAt16MHz) {
+  // The G474 image's fallback (docs/board.md): p = 1, 32 nominal quanta (80 % -> 25.6 ->
+  // after quantum 26: TSEG1 25, TSEG2 6), 8 data quanta (75 % -> 6: TSEG1 5, TSEG2 2),
+  // TDCO = 1 * 6.
+  const FdTiming t = hal::stm32g4::fd_bit_timing(16'000'000, 500'000, 2'000'000);
+  CHECK(t.nominal == (PhaseTiming{1, 25, 6, 6}));
+  CHECK(t.data == (PhaseTiming{1, 5, 2, 2}));
+  LONGS_EQUAL(6, t.tdco);
+  UNSIGNED_LONGS_EQUAL(0x0A001805u, hal::stm32g4::nbtp_value(t));
+  UNSIGNED_LONGS_EQUAL(0x00800411u, hal::stm32g4::dbtp_value(t));
 }
 
 TEST(FdCanBitTiming, SlowDataPhaseHasNoDelayCompensation) {
