@@ -11,9 +11,13 @@ target_compile_options(formation_warnings INTERFACE
 add_library(formation_firmware_flags INTERFACE)
 target_compile_options(formation_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti -fno-threadsafe-statics>)
-# BUILD_INTERFACE: the project's -Werror set is for its own code, not for a consumer of
-# the installed package (cmake/FormationPackage.cmake exports formation::firmware_flags).
-target_link_libraries(formation_firmware_flags INTERFACE $<BUILD_INTERFACE:formation_warnings>)
+# The project's -Werror set is for its own code: not exported with the installed package
+# (BUILD_INTERFACE; cmake/FormationPackage.cmake exports formation::firmware_flags), and
+# not applied when the tree is another project's subdirectory (a consumer's compiler or
+# warning policy must not break the build of the core).
+if(PROJECT_IS_TOP_LEVEL)
+  target_link_libraries(formation_firmware_flags INTERFACE $<BUILD_INTERFACE:formation_warnings>)
+endif()
 
 # Host tools: modern C++ with Debian libraries; strict but without -Wconversion,
 # which third-party headers (Eigen, toml++) do not satisfy.
