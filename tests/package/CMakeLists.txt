@@ -5,7 +5,8 @@
 #   host:          + package.example_host_vcan (the host example on vcan0 in uml-run)
 #   cortex-m4f:    package.install, package.example_firmware (STM32F405 image, linked),
 #                  package.port_template, package.absent_component (a component this
-#                  build lacks is an error that names the reason)
+#                  build lacks is an error that names the reason), package.wrong_cpu
+#                  (a cortex-m0plus project is refused by the cortex-m4f package)
 #   cortex-m0plus: package.install, package.example_firmware (generic M0+ image),
 #                  package.port_template, package.example_firmware_subdir (the example
 #                  through add_subdirectory of this tree instead of the package)
@@ -72,6 +73,12 @@ if(FORMATION_TARGET)
     set_tests_properties(package.absent_component PROPERTIES LABELS "package" FIXTURES_REQUIRED formation_package
       # CMake wraps the message: any run of blanks may be a line break.
       PASS_REGULAR_EXPRESSION "component[ \n]+hal_socketcan[ \n]+is[ \n]+absent[ \n]+from[ \n]+this[ \n]+cortex-m4f[ \n]+package:[ \n]+SocketCAN[ \n]+is[ \n]+Linux-only")
+    # A package of one CPU refuses a project of another (FORMATION_CPU from its toolchain).
+    add_test(NAME package.wrong_cpu COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}/examples/firmware
+      -B ${_work}/wrong_cpu -G Ninja -DCMAKE_PREFIX_PATH=${_prefix}
+      -DCMAKE_TOOLCHAIN_FILE=${_prefix}/share/formation/toolchains/cortex-m0plus.cmake)
+    set_tests_properties(package.wrong_cpu PROPERTIES LABELS "package" FIXTURES_REQUIRED formation_package
+      PASS_REGULAR_EXPRESSION "this[ \n]+formation[ \n]+package[ \n]+is[ \n]+built[ \n]+for[ \n]+cortex-m4f,[ \n]+this[ \n]+project[ \n]+for[ \n]+cortex-m0plus")
   endif()
 else()
   formation_example_test(example_host EXAMPLE host ARGS -DPREFIX=${_prefix} -DBUILD_TYPE=RelWithDebInfo
