@@ -46,7 +46,6 @@ foreach(i RANGE 0 ${_last} 2)
     set_target_properties(${_tgt} PROPERTIES EXPORT_NAME ${_name})
     add_library(formation::${_name} ALIAS ${_tgt})
     # The installed headers have one root: <prefix>/include.
-    get_target_property(_type ${_tgt} TYPE)
     if(NOT _tgt STREQUAL "formation_firmware_flags")
       target_include_directories(${_tgt} INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     endif()
