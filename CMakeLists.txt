@@ -20,6 +20,12 @@ endif()
 
 add_subdirectory(firmware)
 add_subdirectory(hal)
+# Install rules, the exported formation:: targets and their in-tree aliases.
+include(FormationPackage)
+# Used through add_subdirectory / FetchContent: the libraries only, no tests or tools.
+if(NOT PROJECT_IS_TOP_LEVEL)
+  return()
+endif()
 option(FORMATION_FUZZ "Build only the libFuzzer targets (preset fuzz, clang; tests/fuzz)" OFF)
 if(NOT FORMATION_TARGET AND FORMATION_FUZZ)
   enable_testing()
@@ -35,5 +41,8 @@ else()
   # The STM32F405 board image (docs/board.md): a Cortex-M4F part, so that preset only.
   if(FORMATION_CPU STREQUAL "cortex-m4f")
     add_subdirectory(firmware/board/stm32f405)
+    add_subdirectory(firmware/board/stm32g474)  # CAN FD (FDCAN), docs/board.md
   endif()
 endif()
+# The installed package and the examples built against it (label package, docs/porting.md).
+add_subdirectory(tests/package)
