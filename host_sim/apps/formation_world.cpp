@@ -55,6 +55,8 @@ struct Veh {
   bool alive{true};
   bool killed{false};          // by a scheduled kill fault (expected)
   std::int64_t kill_tick{-1};
+  std::int64_t restart_tick{-1};  // kill fault with `restart`: alive again from this tick
+  bool was_killed{false};
   std::int64_t dropped_tick{-1};  // io-bus drop fault: this tick's sensor frames are lost
   scenario::NormalRng drop_rng{1};
   bool got_own{false};         // its ACTUATOR for the current period arrived
@@ -157,6 +159,7 @@ int main(int argc, char** argv) {
     v[i].id = sv.id;
     v[i].drop_rng = scenario::NormalRng(0xD509ull * static_cast<std::uint64_t>(sv.id) + 17);
     if (auto kt = s.kill_time(sv.id)) v[i].kill_tick = static_cast<std::int64_t>(std::llround(*kt / dt));
+    if (auto rt_ = s.restart_time(sv.id)) v[i].restart_tick = static_cast<std::int64_t>(std::llround(*rt_ / dt));
   }
   sim::RunSummary summary(s);
   summary.set_source(rt ? "world (realtime)" : "world (lockstep)");
@@ -206,6 +209,15 @@ int main(int argc, char** argv) {
     if (f.type == scenario::FaultType::delay && f.bus == scenario::Bus::io) max_delay = std::max(max_delay, f.periods);
   }
   std::deque<std::vector<sim::WorldFrame>> history;  // front = this tick's frames
+  // sensor_freeze: the frames of the window's first tick, per vehicle and frame index;
+  // sensor_jump: the offset added to SENSOR_POS.
+  std::vector<std::vector<hal::CanFrame>> frozen(v.size());
+  auto sensor_fault = [&](std::size_t i, double t, scenario::FaultType type) -> const scenario::Fault* {
+    for (const auto& f : s.faults) {
+      if (f.type == type && f.vehicle && *f.vehicle == v[i].id && t >= f.from - 1e-12 && t < f.to - 1e-12) return &f;
+    }
+    return nullptr;
+  };
   auto relabel = [](const hal::CanFrame& old, std::uint8_t seq) {
     const auto pid = proto::parse_id(old.id, old.extended);
     if (pid.kind == proto::Kind::sensor_pos) {
@@ -236,12 +248,34 @@ int main(int argc, char** argv) {
       if (wf.bus == scenario::Bus::io) {
         const auto pid = proto::parse_id(wf.frame.id, wf.frame.extended);
         const auto i = *s.index_of(pid.node);
-        if (!v[i].alive) continue;
+        // A vehicle that will restart still has its sensors (they pace its new process).
+        const bool restarting = v[i].was_killed && v[i].restart_tick > static_cast<std::int64_t>(core.tick());
+        if (!v[i].alive && !restarting) continue;
         if (pid.kind == proto::Kind::sensor_pos && io_drop(i, t_now)) v[i].dropped_tick = static_cast<std::int64_t>(core.tick());
         if (v[i].dropped_tick == static_cast<std::int64_t>(core.tick())) continue;
         if (const int n = io_delay(i, t_now); n > 0) {
           const auto& old = history[std::min(static_cast<std::size_t>(n), history.size() - 1)];
           if (j < old.size()) wf.frame = relabel(old[j].frame, seq);  // same layout every tick
+        }
+        if (sensor_fault(i, t_now, scenario::FaultType::sensor_freeze)) {
+          // The sensor repeats its sample of the window's first tick (with a fresh seq:
+          // a stuck sensor that still reports).
+          auto& fr = frozen[i];
+          const std::size_t slot = pid.kind == proto::Kind::sensor_pos ? 0 : 1;
+          if (fr.size() < 2) fr.assign(2, hal::CanFrame{});
+          if (fr[slot].len == 0) fr[slot] = wf.frame;
+          wf.frame = relabel(fr[slot], seq);
+        } else if (!frozen[i].empty()) {
+          frozen[i].clear();
+        }
+        if (const scenario::Fault* jf = sensor_fault(i, t_now, scenario::FaultType::sensor_jump);
+            jf && pid.kind == proto::Kind::sensor_pos) {
+          proto::SensorPos m;
+          if (proto::decode(wf.frame, m) == proto::DecodeStatus::ok) {
+            m.x = (m.x + proto::wrap_position(fx::host::to_pos(jf->offset.x))) & proto::wrap_mask;
+            m.y = (m.y + proto::wrap_position(fx::host::to_pos(jf->offset.y))) & proto::wrap_mask;
+            wf.frame = proto::encode(m).frame;
+          }
         }
       }
       period_frames.push_back(wf);
@@ -294,7 +328,7 @@ int main(int argc, char** argv) {
           if (!v[*idx].alive) continue;  // a dead vehicle's late frame
           proto::Actuator a;
           if (proto::decode(fr, a) != proto::DecodeStatus::ok) {
-            summary.frames(*idx).rejected++;
+            summary.frames(*idx).malformed++;
             continue;
           }
           if (a.seq != want) {
@@ -312,9 +346,19 @@ int main(int argc, char** argv) {
                    pid.kind == proto::Kind::state_abs_vel || pid.kind == proto::Kind::status ||
                    pid.kind == proto::Kind::ref_check) {
           if (proto::check_frame(fr, pid.kind) != proto::DecodeStatus::ok) {
-            summary.frames(*idx).rejected++;
+            summary.frames(*idx).malformed++;
           } else {
             summary.frames(*idx).formation_tx++;
+            if (pid.kind == proto::Kind::status) {
+              // The vehicle's own rejection counts: summary.json reports these (one
+              // source of truth with its STATUS and its log), not the world's view.
+              proto::Status hb;
+              if (proto::decode(fr, hb) == proto::DecodeStatus::ok) {
+                bool zero = true;
+                for (auto c : hb.rejects) zero = zero && c == 0;
+                summary.on_status(*idx, hb.rejects, hb.mode == proto::Mode::init && zero);
+              }
+            }
           }
         }
       }
@@ -377,9 +421,16 @@ int main(int argc, char** argv) {
   for (std::int64_t k = 0; k <= ticks; ++k) {
     t_now = static_cast<double>(k) * dt;
     for (std::size_t i = 0; i < v.size(); ++i) {
-      if (v[i].alive && v[i].kill_tick >= 0 && k >= v[i].kill_tick) {
+      if (!v[i].alive && v[i].was_killed && v[i].restart_tick >= 0 && k >= v[i].restart_tick && v[i].killed) {
+        v[i].alive = true;
+        v[i].killed = false;
+        summary.set_rejoined(i, t_now);
+        report("rejoined: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (restart fault)");
+      }
+      if (v[i].alive && !v[i].was_killed && v[i].kill_tick >= 0 && k >= v[i].kill_tick) {
         v[i].alive = false;
         v[i].killed = true;
+        v[i].was_killed = true;
         summary.set_died(i, t_now, "killed by the scenario's fault");
         report("dead: vehicle " + std::to_string(v[i].id) + " at t=" + std::to_string(t_now) + " (kill fault)");
       }
@@ -459,6 +510,23 @@ int main(int argc, char** argv) {
     }
   }
   t_now = static_cast<double>(ticks) * dt;
+  // Every vehicle sends a STATUS in the last period (vehicle_main.cpp), after its
+  // ACTUATOR, possibly after the world read that: drain the buses until they are quiet
+  // for 100 ms (at most 1 s), so summary.json has each vehicle's final counts and
+  // bus.log every frame of the run.
+  {
+    int quiet_ms = 0, total_ms = 0;
+    while (quiet_ms < 100 && total_ms < 1000) {
+      pump();
+      if (wait_readable(10)) {
+        quiet_ms = 0;
+      } else {
+        quiet_ms += 10;
+      }
+      total_ms += 10;
+    }
+    pump();
+  }
   summary.set_end(t_now, end_reason);
   if (trace) trace->flush();
   if (s.outputs.summary) summary.write(out + "/summary.json");

@@ -72,6 +72,8 @@ vehicle::TxFaults tx_faults(const scenario::Scenario& s, int id) {
         }
         break;
       case scenario::FaultType::kill: break;  // handled by the main loop
+      case scenario::FaultType::sensor_freeze:
+      case scenario::FaultType::sensor_jump: break;  // the world's (it sends the sensor frames)
     }
   }
   return f;
@@ -132,6 +134,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-kernel-filters", no_kernel_filters, "receive every frame of the buses (the node ignores the rest anyway)");
   app.add_option("--log-every", log_every, "print the node's state every N periods (0: never)")->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no start and end lines");
+  std::int64_t boot_at_tick = -1;
+  app.add_option("--boot-at-tick", boot_at_tick,
+                 "a restarted vehicle (kill fault with `restart`): run from this SYNC tick on, ignore the earlier ones "
+                 "(set by the process itself when it re-executes)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -171,8 +177,12 @@ int main(int argc, char** argv) {
   if (io_bus.empty()) io_bus = s.bus.io;
   if (rt) cfg.check_frame_age = true;  // the tick follows the world's SYNC in real time too
   const auto& me = s.vehicles[*s.index_of(id)];
-  std::optional<std::uint32_t> kill_tick;
-  if (auto kt = s.kill_time(id)) kill_tick = static_cast<std::uint32_t>(std::llround(*kt * s.sim.control_rate_hz));
+  const auto last_tick = static_cast<std::uint32_t>(s.sim.ticks());  // formation-world flies 0..ticks
+  std::optional<std::uint32_t> kill_tick, restart_tick;
+  if (auto kt = s.kill_time(id); kt && boot_at_tick < 0) {
+    kill_tick = static_cast<std::uint32_t>(std::llround(*kt * s.sim.control_rate_hz));
+  }
+  if (auto rt_ = s.restart_time(id)) restart_tick = static_cast<std::uint32_t>(std::llround(*rt_ * s.sim.control_rate_hz));
 
   // ---- CAN
   hal::SocketCanPort fsock, iosock;
@@ -275,6 +285,32 @@ int main(int argc, char** argv) {
   proto::Mode last_mode = proto::Mode::init;
   hal::Tick t;
   int rc = kOk;
+  auto print_end = [&](const char* why) {
+    if (!quiet) {
+      const auto& c = node.counters();
+      const auto& r = node.rejects();
+      std::printf("formation-vehicle: V%d stopped (%s) after %u periods, last tick %u, mode %d; rx %u used %u ignored %u, "
+                  "rejected: length %u id %u range %u sequence %u spoof %u stale %u; tx %u (failed %u, muted %u, dropped %u, "
+                  "delayed %u); actuator frames %u, busy retries %u; lockstep waits: sensor expired %u, lead expired %u, "
+                  "total %.3f s\n",
+                  id, why ? why : stop_reason(), periods, t.number, static_cast<int>(node.mode()),
+                  c.rx_frames, c.used, c.ignored, r.total(proto::Reject::wrong_length), r.total(proto::Reject::unknown_id),
+                  r.total(proto::Reject::out_of_range), r.total(proto::Reject::sequence), r.total(proto::Reject::spoof),
+                  r.total(proto::Reject::stale), c.tx_frames, c.tx_failures, port.tx_muted(), port.tx_dropped(),
+                  port.tx_delayed(), actuator.sent(), busy_retries, ls ? ls->sensor_waits_expired() : 0u,
+                  ls ? ls->lead_waits_expired() : 0u, ls ? static_cast<double>(ls->input_wait_us()) * 1e-6 : 0.0);
+      if (rtick) {
+        const vehicle::RealtimeStats& rs = rtick->stats();
+        std::printf("formation-vehicle: V%d realtime: %u periods, %u timer expiries missed, %u late (> %u us after the "
+                    "expiry), lateness max %llu us mean %.0f us, first tick %u, left init at tick %s\n",
+                    id, rs.periods, rs.missed, rs.late, topt.late_us ? topt.late_us : topt.period_us / 4u,
+                    static_cast<unsigned long long>(rs.max_lateness_us),
+                    rs.periods ? static_cast<double>(rs.sum_lateness_us) / rs.periods : 0.0, first_tick.value_or(0),
+                    left_init ? std::to_string(*left_init).c_str() : "never");
+      }
+    }
+  };
+
   for (;;) {
     const hal::TickStatus st = ticks.wait(t);
     if (st == hal::TickStatus::stopped) break;
@@ -286,8 +322,32 @@ int main(int argc, char** argv) {
     if (st != hal::TickStatus::new_period) continue;
     if (kill_tick && t.number >= *kill_tick) {
       std::printf("formation-vehicle: V%d killed by the scenario at tick %u\n", id, t.number);
+      if (restart_tick) {
+        // A crash and a cold restart: a new process image (nothing of the node survives,
+        // as after a reset), which ignores the SYNCs before the restart tick.
+        print_end("killed by the scenario, restarting");
+        std::printf("formation-vehicle: V%d re-executes itself, to run from tick %u\n", id, *restart_tick);
+        std::fflush(stdout);
+        std::vector<std::string> args(argv, argv + argc);
+        args.push_back("--boot-at-tick");
+        args.push_back(std::to_string(*restart_tick));
+        std::vector<char*> cargs;
+        for (auto& a : args) cargs.push_back(a.data());
+        cargs.push_back(nullptr);
+        execv("/proc/self/exe", cargs.data());
+        std::perror("formation-vehicle: execv");
+      }
       std::fflush(stdout);
       std::raise(SIGKILL);
+    }
+    if (boot_at_tick >= 0 && t.number < static_cast<std::uint64_t>(boot_at_tick)) {
+      // Still down (restarting): take the SYNC, use nothing. The formation frames queued
+      // meanwhile are discarded at the first period (the barrier).
+      port.begin_period(t.number);
+      hal::CanFrame junk;
+      while (port.receive(junk) != hal::CanStatus::empty) {
+      }
+      continue;
     }
     if (!first_tick) first_tick = t.number;
     port.begin_period(t.number);
@@ -297,6 +357,13 @@ int main(int argc, char** argv) {
       ++busy_retries;
       usleep(50);
       a = actuator.command(rep.command);
+    }
+    if (t.number == last_tick) {
+      // The world's last period: one more STATUS with the final counters, so that
+      // summary.json (which accumulates them from STATUS) ends on the same rejection
+      // counts as this process's log (docs/reliability.md, "One count").
+      const proto::EncodeResult e = proto::encode(node.status_message());
+      if (e.ok()) (void)port.send(e.frame);
     }
     ++periods;
     if (!left_init && rep.mode != proto::Mode::init) left_init = t.number;
@@ -314,28 +381,6 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
-  if (!quiet) {
-    const auto& c = node.counters();
-    const auto& r = node.rejects();
-    std::printf("formation-vehicle: V%d stopped (%s) after %u periods, last tick %u, mode %d; rx %u used %u ignored %u, "
-                "rejected: length %u id %u range %u sequence %u spoof %u stale %u; tx %u (failed %u, muted %u, dropped %u, "
-                "delayed %u); actuator frames %u, busy retries %u; lockstep waits: sensor expired %u, lead expired %u, "
-                "total %.3f s\n",
-                id, stop_reason(), periods, t.number, static_cast<int>(node.mode()),
-                c.rx_frames, c.used, c.ignored, r.total(proto::Reject::wrong_length), r.total(proto::Reject::unknown_id),
-                r.total(proto::Reject::out_of_range), r.total(proto::Reject::sequence), r.total(proto::Reject::spoof),
-                r.total(proto::Reject::stale), c.tx_frames, c.tx_failures, port.tx_muted(), port.tx_dropped(),
-                port.tx_delayed(), actuator.sent(), busy_retries, ls ? ls->sensor_waits_expired() : 0u,
-                ls ? ls->lead_waits_expired() : 0u, ls ? static_cast<double>(ls->input_wait_us()) * 1e-6 : 0.0);
-    if (rtick) {
-      const vehicle::RealtimeStats& rs = rtick->stats();
-      std::printf("formation-vehicle: V%d realtime: %u periods, %u timer expiries missed, %u late (> %u us after the "
-                  "expiry), lateness max %llu us mean %.0f us, first tick %u, left init at tick %s\n",
-                  id, rs.periods, rs.missed, rs.late, topt.late_us ? topt.late_us : topt.period_us / 4u,
-                  static_cast<unsigned long long>(rs.max_lateness_us),
-                  rs.periods ? static_cast<double>(rs.sum_lateness_us) / rs.periods : 0.0, first_tick.value_or(0),
-                  left_init ? std::to_string(*left_init).c_str() : "never");
-    }
-  }
+  print_end(nullptr);
   return rc;
 }

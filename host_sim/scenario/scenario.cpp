@@ -621,7 +621,7 @@ Scenario parse(const toml::table& root, const std::string& file) {
       TableReader r(ctx, *(*arr)[i].as_table(), "faults[" + std::to_string(i) + "]");
       Fault f;
       f.pos = r.pos();
-      f.type = static_cast<FaultType>(r.choice(r.require("type"), "type", {"kill", "drop", "mute", "delay"}));
+      f.type = static_cast<FaultType>(r.choice(r.require("type"), "type", {"kill", "drop", "mute", "delay", "sensor_freeze", "sensor_jump"}));
       const Range when = closed(0, s.sim.duration);
       auto read_vehicle = [&](bool required) {
         const toml::node* vn = required ? &r.require("vehicle") : r.get("vehicle");
@@ -638,6 +638,10 @@ Scenario parse(const toml::table& root, const std::string& file) {
         case FaultType::kill:
           read_vehicle(true);
           f.at = r.req_number("at", when);
+          if (r.has("restart")) {
+            f.restart = r.req_number("restart", when);
+            if (!(*f.restart > f.at)) r.fail_at("restart", "must be > at");
+          }
           for (const auto& g : s.faults) {
             if (g.type == FaultType::kill && g.vehicle == f.vehicle) r.fail_at("vehicle", "vehicle " + std::to_string(*f.vehicle) + " is killed twice");
           }
@@ -658,6 +662,15 @@ Scenario parse(const toml::table& root, const std::string& file) {
           f.bus = r.opt_choice("bus", {"formation", "io"}, 0) == 0 ? Bus::formation : Bus::io;
           f.periods = static_cast<int>(r.req_int("periods", 1, 10000));
           read_window(false);
+          break;
+        case FaultType::sensor_freeze:  // the world repeats the sample of `from` (new seq)
+          read_vehicle(true);
+          read_window(true);
+          break;
+        case FaultType::sensor_jump:  // the world adds `offset` to the position it sends
+          read_vehicle(true);
+          read_window(true);
+          f.offset = r.vec2(r.require("offset"), "offset", closed(-100, 100));
           break;
       }
       r.finish(std::string(" (not used by fault type \"") + to_string(f.type) + "\")");
@@ -720,6 +733,13 @@ std::vector<double> Scenario::desired_separations() const {
     out.push_back(std::hypot(v.slot.x - q.x, v.slot.y - q.y));
   }
   return out;
+}
+
+std::optional<double> Scenario::restart_time(int id) const noexcept {
+  for (const auto& f : faults) {
+    if (f.type == FaultType::kill && f.vehicle == id) return f.restart;
+  }
+  return std::nullopt;
 }
 
 std::optional<double> Scenario::kill_time(int id) const noexcept {
@@ -901,6 +921,8 @@ const char* to_string(FaultType t) noexcept {
     case FaultType::drop: return "drop";
     case FaultType::mute: return "mute";
     case FaultType::delay: return "delay";
+    case FaultType::sensor_freeze: return "sensor_freeze";
+    case FaultType::sensor_jump: return "sensor_jump";
   }
   return "?";
 }

@@ -48,7 +48,7 @@ enum class Plant { unicycle };
 enum class Mode { lockstep, realtime };
 enum class LawType { leader_follower, rate_free };
 enum class EstimatorType { measured, luenberger, passive };
-enum class FaultType { kill, drop, mute, delay };
+enum class FaultType { kill, drop, mute, delay, sensor_freeze, sensor_jump };
 enum class Bus { formation, io };
 
 struct Vec2d {
@@ -142,6 +142,10 @@ struct Fault {
   std::optional<int> vehicle;  ///< kill/mute: required; drop/delay: only frames from it
   Bus bus{Bus::formation};     ///< drop/delay
   double at{0};                ///< kill time, TU
+  /// kill: restart the vehicle at this time (TU, > at): its process re-executes itself
+  /// (a cold start, nothing of the node survives) and runs again from this period on.
+  std::optional<double> restart;
+  Vec2d offset{};              ///< sensor_jump: added to the position the world sends, DU
   double from{0};              ///< window start, TU (mute/drop/delay)
   double to{0};                ///< window end, TU (default: the run's duration)
   double probability{0};       ///< drop
@@ -188,6 +192,8 @@ struct Scenario {
   [[nodiscard]] std::vector<double> desired_separations() const;
   /// Time of the kill fault of vehicle `id`, if any.
   [[nodiscard]] std::optional<double> kill_time(int id) const noexcept;
+  /// The restart time of vehicle `id`'s kill fault, if it has one.
+  [[nodiscard]] std::optional<double> restart_time(int id) const noexcept;
 };
 
 /// Parse and validate a scenario file. Throws ScenarioError (never anything else for bad

@@ -39,6 +39,55 @@ std::string quoted(const std::string& s) {
 
 }  // namespace
 
+// ---------------------------------------------------------------- re-formation
+
+Reformation::Reformation(const scenario::Scenario& s)
+    : s_(s), lead_(s.lead_indices()), desired_(s.desired_separations()), lost_(s.vehicles.size(), false) {}
+
+bool Reformation::any_lost() const {
+  for (bool l : lost_) {
+    if (l) return true;
+  }
+  return false;
+}
+
+std::vector<std::size_t> Reformation::lose(std::size_t i) {
+  if (lost_.at(i)) return {};
+  lost_[i] = true;
+  return recompute();
+}
+
+std::vector<std::size_t> Reformation::rejoin(std::size_t i) {
+  if (!lost_.at(i)) return {};
+  lost_[i] = false;
+  return recompute();
+}
+
+std::vector<std::size_t> Reformation::recompute() {
+  std::vector<std::size_t> changed;
+  const std::vector<int> cfg = s_.lead_indices();
+  const std::vector<double> sep = s_.desired_separations();
+  for (std::size_t j = 0; j < lead_.size(); ++j) {
+    int a = -1;
+    double d = 0;
+    if (!lost_[j]) {
+      a = cfg[j];
+      while (a >= 0 && lost_[static_cast<std::size_t>(a)]) a = cfg[static_cast<std::size_t>(a)];
+      if (a == cfg[j]) {
+        d = sep[j];
+      } else if (a >= 0) {
+        const auto& p = s_.vehicles[j].slot;
+        const auto& q = s_.vehicles[static_cast<std::size_t>(a)].slot;
+        d = std::hypot(p.x - q.x, p.y - q.y);
+      }
+    }
+    if (a != lead_[j] || d != desired_[j]) changed.push_back(j);
+    lead_[j] = a;
+    desired_[j] = d;
+  }
+  return changed;
+}
+
 // ---------------------------------------------------------------- trace.csv
 
 const char* TraceWriter::header() {
@@ -47,7 +96,7 @@ const char* TraceWriter::header() {
 }
 
 TraceWriter::TraceWriter(const std::string& path, const scenario::Scenario& s)
-    : out_(path, std::ios::trunc), s_(s), lead_(s.lead_indices()), desired_(s.desired_separations()) {
+    : out_(path, std::ios::trunc), s_(s), reform_(s), lead_(s.lead_indices()), desired_(s.desired_separations()) {
   if (!out_) throw std::runtime_error("cannot write " + path);
   out_ << header() << '\n';
 }
@@ -56,7 +105,10 @@ void TraceWriter::write_period(const std::vector<TraceRow>& rows) {
   // Positions by vehicle index, for the lead distance.
   std::vector<const TraceRow*> by_index(s_.vehicles.size(), nullptr);
   for (const auto& r : rows) {
-    if (auto i = s_.index_of(r.id)) by_index[*i] = &r;
+    if (auto i = s_.index_of(r.id)) {
+      by_index[*i] = &r;
+      (void)(r.alive ? reform_.rejoin(*i) : reform_.lose(*i));
+    }
   }
   char buf[512];
   for (const auto& r : rows) {
@@ -64,8 +116,11 @@ void TraceWriter::write_period(const std::vector<TraceRow>& rows) {
     const auto& veh = s_.vehicles[i];
     const auto pr = s_.reference.position(r.t);
     double lead_dist = 0;
-    if (lead_[i] >= 0) {
-      if (const TraceRow* l = by_index[static_cast<std::size_t>(lead_[i])]) {
+    const bool lost = reform_.lost(i);
+    const int lead = lost ? lead_[i] : reform_.lead(i);
+    const double desired = lost ? desired_[i] : reform_.desired(i);
+    if (lead >= 0) {
+      if (const TraceRow* l = by_index[static_cast<std::size_t>(lead)]) {
         lead_dist = std::hypot(r.state.x - l->state.x, r.state.y - l->state.y);
       }
     } else {
@@ -74,7 +129,8 @@ void TraceWriter::write_period(const std::vector<TraceRow>& rows) {
     std::snprintf(buf, sizeof buf,
                   "%.6f,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%d,%d\n", r.t, r.id,
                   r.state.x, r.state.y, r.state.psi, r.state.v, r.command.vdot, r.command.omega, pr.x, pr.y,
-                  r.state.x - pr.x - veh.slot.x, r.state.y - pr.y - veh.slot.y, lead_dist, lead_dist - desired_[i],
+                  r.state.x - pr.x - veh.slot.x, r.state.y - pr.y - veh.slot.y, lead_dist,
+                  lead_dist - desired,
                   r.xdot_est, r.ydot_est, r.alive ? 1 : 0, r.saturated ? 1 : 0, r.command_fresh ? 1 : 0);
     out_ << buf;
   }
@@ -84,6 +140,9 @@ void TraceWriter::write_period(const std::vector<TraceRow>& rows) {
 
 RunSummary::RunSummary(const scenario::Scenario& s)
     : s_(s),
+      reform_(s),
+      reformed_at_(s.vehicles.size()),
+      rejoined_at_(s.vehicles.size()),
       metrics_(s.lead_indices(), s.desired_separations(), s.metrics.tolerance),
       desired_(s.desired_separations()),
       max_vdot_i_(s.vehicles.size(), 0),
@@ -115,6 +174,27 @@ void RunSummary::set_died(std::size_t i, double t, const std::string& why) {
     died_at_[i] = t;
     died_why_[i] = why;
   }
+  for (std::size_t j : reform_.lose(i)) {
+    metrics_.set_lead(j, reform_.lead(j), reform_.desired(j));
+    if (j != i && !reformed_at_[j]) reformed_at_[j] = t;
+  }
+}
+
+void RunSummary::set_rejoined(std::size_t i, double t) {
+  if (!rejoined_at_.at(i)) rejoined_at_[i] = t;
+  for (std::size_t j : reform_.rejoin(i)) metrics_.set_lead(j, reform_.lead(j), reform_.desired(j));
+}
+
+void RunSummary::on_status(std::size_t i, const std::array<std::uint8_t, 6>& wire, bool boot_up) {
+  FrameCounts& f = frames_.at(i);
+  if (boot_up) f.rejects_wire = {};  // a (re)started node counts from zero again
+  for (std::size_t r = 0; r < wire.size(); ++r) {
+    // The first heartbeat carries the counts so far (the previous wire value is 0);
+    // later ones add their difference modulo 128.
+    f.rejects[r] += static_cast<std::uint8_t>(wire[r] - f.rejects_wire[r]) & 0x7Fu;
+  }
+  f.rejects_wire = wire;
+  ++f.status_rx;
 }
 
 std::string RunSummary::json() const {
@@ -153,16 +233,39 @@ std::string RunSummary::json() const {
     const auto& f = frames_[i];
     o << "    {\"id\": " << v.id << ", \"lead\": " << (v.lead ? std::to_string(*v.lead) : "\"reference\"")
       << ", \"desired_separation\": " << num(desired_[i]) << ",\n";
+    // The formation as judged at the end (Reformation): differs from lead and
+    // desired_separation only after a loss.
+    const int jl = reform_.lead(i);
+    o << "     \"judged_lead\": "
+      << (reform_.lost(i) ? "null" : jl >= 0 ? std::to_string(s_.vehicles[static_cast<std::size_t>(jl)].id) : "\"reference\"")
+      << ", \"judged_separation\": " << (reform_.lost(i) ? "null" : num(reform_.desired(i)))
+      << ", \"reformed_at\": " << (reformed_at_[i] ? num(*reformed_at_[i]) : "null") << ",\n";
     o << "     \"final\": {\"t\": " << num(last_t_) << ", \"x\": " << num(st.x) << ", \"y\": " << num(st.y)
       << ", \"psi\": " << num(st.psi) << ", \"v\": " << num(st.v) << "},\n";
     o << "     \"final_slot_error\": [" << num(st.x - pr.x - v.slot.x) << ", " << num(st.y - pr.y - v.slot.y) << "],\n";
-    o << "     \"final_spacing_error\": " << num(v.lead ? metrics_.spacing_error()[i] : std::hypot(st.x - pr.x, st.y - pr.y) - desired_[i])
+    o << "     \"final_spacing_error\": "
+      << (reform_.lost(i)            ? "null"
+          : reform_.lead(i) >= 0     ? num(metrics_.spacing_error()[i])
+          : v.lead                   ? num(std::hypot(st.x - pr.x, st.y - pr.y) - reform_.desired(i))
+                                     : num(std::hypot(st.x - pr.x, st.y - pr.y) - desired_[i]))
       << ",\n";
     o << "     \"max_abs_vdot_cmd\": " << num(max_vdot_i_[i]) << ", \"max_abs_omega_cmd\": " << num(max_omega_i_[i]) << ",\n";
     o << "     \"frames\": {\"sensor_tx\": " << f.sensor_tx << ", \"actuator_rx\": " << f.actuator_rx
-      << ", \"formation_tx\": " << f.formation_tx << ", \"rejected\": " << f.rejected << ", \"late\": " << f.late << ", \"missed\": " << f.missed << "},\n";
+      << ", \"formation_tx\": " << f.formation_tx << ", \"malformed\": " << f.malformed << ", \"late\": " << f.late
+      << ", \"missed\": " << f.missed << ", \"status_rx\": " << f.status_rx << "},\n";
+    // The vehicle's own rejection counts, from its STATUS heartbeats (the same totals its
+    // log prints at the end): proto::Reject order.
+    static constexpr const char* kReasons[6] = {"wrong_length", "unknown_id", "out_of_range", "sequence", "spoof", "stale"};
+    std::uint64_t total = 0;
+    o << "     \"rejected\": {";
+    for (std::size_t r = 0; r < 6; ++r) {
+      o << "\"" << kReasons[r] << "\": " << f.rejects[r] << ", ";
+      total += f.rejects[r];
+    }
+    o << "\"total\": " << total << "},\n";
     o << "     \"died_at\": " << (died_at_[i] ? num(*died_at_[i]) : "null")
-      << ", \"died_reason\": " << (died_at_[i] ? quoted(died_why_[i]) : "null") << "}"
+      << ", \"died_reason\": " << (died_at_[i] ? quoted(died_why_[i]) : "null")
+      << ", \"rejoined_at\": " << (rejoined_at_[i] ? num(*rejoined_at_[i]) : "null") << "}"
       << (i + 1 < s_.vehicles.size() ? "," : "") << "\n";
   }
   o << "  ]\n}\n";

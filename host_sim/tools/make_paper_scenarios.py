@@ -158,7 +158,7 @@ def main():
     files["default"] = default
     # Fault and noise demonstrations on the default formation.
     files["fault-kill-v2"] = scenario(
-        "fault-kill-v2", "Case 4, V2 dies at t = 2.5 TU: V3 loses its lead (the formation does not converge)", case=4,
+        "fault-kill-v2", "Case 4, V2 dies at t = 2.5 TU: V3 re-forms behind V1 (its lead's lead) at twice the gap", case=4,
         duration=5.0, extra="""[[faults]]
 type = "kill"
 vehicle = 2
@@ -182,6 +182,55 @@ type = "mute"
 vehicle = 4
 from = 1.0
 to = 1.2""")
+    # The fault campaign (docs/reliability.md, host_sim/tools/fault_campaign.py): each
+    # fault after the formation converged (1.6 TU), on the default formation.
+    files["fault-restart-v2"] = scenario(
+        "fault-restart-v2", "Case 4, V2 crashes at t = 2.0 TU and restarts cold at 2.5 TU: V3 re-forms behind V1, then "
+        "behind V2 again", case=4, duration=5.0, extra="""[[faults]]
+type = "kill"
+vehicle = 2
+at = 2.0
+restart = 2.5""")
+    for pct in (10, 30):
+        files[f"fault-loss-{pct}"] = scenario(
+            f"fault-loss-{pct}", f"Case 4, {pct} % of every formation-bus frame lost (each sender, whole run)", case=4,
+            duration=5.0, extra=f"""[[faults]]
+type = "drop"
+bus = "formation"
+probability = {pct / 100:.2f}
+seed = {pct + 1}""")
+    files["fault-delay"] = scenario(
+        "fault-delay", "Case 4, every formation-bus frame one period late from t = 2.0 to 3.0 TU (reordered at the end)",
+        case=4, duration=5.0, extra="""[[faults]]
+type = "delay"
+bus = "formation"
+periods = 1
+from = 2.0
+to = 3.0""")
+    files["fault-delay-stale"] = scenario(
+        "fault-delay-stale", "Case 4, V1's formation frames three periods late from t = 2.0 to 2.5 TU (too old: stale)",
+        case=4, duration=5.0, extra="""[[faults]]
+type = "delay"
+bus = "formation"
+vehicle = 1
+periods = 3
+from = 2.0
+to = 2.5""")
+    files["fault-sensor-freeze"] = scenario(
+        "fault-sensor-freeze", "Case 4, V3's position sensor repeats its t = 2.0 TU sample until 2.3 TU", case=4,
+        duration=5.0, extra="""[[faults]]
+type = "sensor_freeze"
+vehicle = 3
+from = 2.0
+to = 2.3""")
+    files["fault-sensor-jump"] = scenario(
+        "fault-sensor-jump", "Case 4, V3's position sensor reads 0.05 DU too far ahead from t = 2.0 to 2.1 TU", case=4,
+        duration=5.0, extra="""[[faults]]
+type = "sensor_jump"
+vehicle = 3
+from = 2.0
+to = 2.1
+offset = [0.05, 0.0]""")
     files["paper-case4-realtime"] = scenario(
         "paper-case4-realtime", "Case 4, measured, paced to the wall clock (1 TU = 4 s)", case=4, mode="realtime",
         tu_seconds=4.0)

@@ -6,7 +6,10 @@ a circle at its start and a square at its end, the reference path dashed, the de
 slots at the end time as crosses.
 spacing.png (like Fig. 5): the distance of every trailing vehicle from its lead over time,
 the desired separation as a dashed line and the +-tolerance convergence band shaded;
-the convergence time from summary.json (if present) as a vertical line.
+the convergence time from summary.json (if present) as a vertical line. After a vehicle
+is lost the survivors are plotted as the formation re-formed (summary.json's judged_lead
+and judged_separation, trace.csv's lead_dist against the new lead): a lost vehicle's
+own curve ends where it died, its followers' continue against their new lead.
 
 Usage: /usr/bin/python3 host_sim/tools/plot_run.py RUN_DIR [--title TEXT]
 Needs Debian's python3-matplotlib (the Agg backend; no display).
@@ -56,6 +59,8 @@ def main():
     title = a.title or summary.get("scenario", os.path.basename(os.path.normpath(a.run_dir)))
     leads = {v["id"]: v["lead"] for v in summary.get("vehicles", [])}
     desired = {v["id"]: v["desired_separation"] for v in summary.get("vehicles", [])}
+    judged = {v["id"]: (v.get("judged_lead", v["lead"]), v.get("judged_separation", v["desired_separation"]))
+              for v in summary.get("vehicles", [])}
     tol = summary.get("tolerance", 0.10)
     ids = sorted(data)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -107,11 +112,17 @@ def main():
     # ---- spacing.png
     fig, ax = plt.subplots(figsize=(10, 4.8), dpi=120)
     followers = [vid for vid in ids if leads.get(vid, "reference") != "reference"] or ids
-    dvals = sorted({round(desired.get(vid, 0.0), 9) for vid in followers if desired.get(vid)})
+    dvals = sorted({round(desired.get(vid, 0.0), 9) for vid in followers if desired.get(vid)} |
+                   {round(judged[vid][1], 9) for vid in followers if vid in judged and judged[vid][1]})
     for vid in followers:
         d = data[vid]
         lead = leads.get(vid, "?")
-        ax.plot(d["t"], d["lead_dist"], color=color[vid], lw=1.3, label=f"V{lead}-V{vid}")
+        jl = judged.get(vid, (lead, None))[0]
+        n = len(d["t"])
+        alive_n = next((i for i, al in enumerate(d["alive"]) if al < 0.5), n)
+        label = f"V{lead}-V{vid}" if jl == lead else (
+            f"V{vid} lost" if jl is None else f"V{lead}-V{vid}, then V{jl}-V{vid} (re-formed)")
+        ax.plot(d["t"][:alive_n], d["lead_dist"][:alive_n], color=color[vid], lw=1.3, label=label)
     for i, dv in enumerate(dvals):
         ax.axhline(dv, color="k", ls="--", lw=1, label="desired separation" if i == 0 else None)
         ax.axhspan(dv * (1 - tol), dv * (1 + tol), color="gray", alpha=0.15,

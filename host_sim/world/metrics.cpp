@@ -13,6 +13,15 @@ FormationMetrics::FormationMetrics(std::vector<int> lead, std::vector<double> de
   }
 }
 
+void FormationMetrics::set_lead(std::size_t i, int lead, double desired) {
+  if (i >= lead_.size() || lead >= static_cast<int>(lead_.size()) || lead == static_cast<int>(i)) {
+    throw std::invalid_argument("FormationMetrics::set_lead: index out of range");
+  }
+  lead_[i] = lead;
+  desired_[i] = desired;
+  if (lead < 0) spacing_err_[i] = 0;
+}
+
 void FormationMetrics::observe(double t, const std::vector<Vec2>& p) {
   if (p.size() != lead_.size()) throw std::invalid_argument("FormationMetrics::observe: wrong number of positions");
   ++samples_;

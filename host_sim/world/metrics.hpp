@@ -24,6 +24,11 @@ class FormationMetrics {
   /// distance from vehicle i to its lead (ignored where lead[i] < 0).
   FormationMetrics(std::vector<int> lead, std::vector<double> desired, double tolerance = 0.10);
 
+  /// Change what vehicle i is judged against from the next sample on: `lead` (an index,
+  /// or -1: i is no longer a trailing vehicle) at distance `desired`. Used when a vehicle
+  /// is lost and its followers re-form behind its own lead (sim::Reformation).
+  void set_lead(std::size_t i, int lead, double desired);
+
   /// Feed one sample of all vehicle positions (same order as `lead`).
   void observe(double t, const std::vector<Vec2>& positions);
 

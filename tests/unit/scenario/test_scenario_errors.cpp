@@ -126,7 +126,14 @@ const std::vector<Case> kCases = {
     {0, "[[faults]]\ntype = \"mute\"\nvehicle = 2\nfrom = 1.0\nto = 0.5", "x.toml:25:6: faults[0].to: window must have to > from"},
     {0, "[[faults]]\ntype = \"kill\"\nvehicle = 2\nat = 1.0\nprobability = 0.5",
      "x.toml:25:1: faults[0].probability: unknown key (not used by fault type \"kill\")"},
-    {0, "[[faults]]\ntype = \"explode\"", "x.toml:22:8: faults[0].type: unknown value \"explode\" (expected one of \"kill\", \"drop\", \"mute\", \"delay\")"},
+    {0, "[[faults]]\ntype = \"explode\"", "x.toml:22:8: faults[0].type: unknown value \"explode\" (expected one of \"kill\", \"drop\", \"mute\", \"delay\", "
+     "\"sensor_freeze\", \"sensor_jump\")"},
+    {0, "[[faults]]\ntype = \"kill\"\nvehicle = 2\nat = 1.0\nrestart = 1.0", "x.toml:25:11: faults[0].restart: must be > at"},
+    {0, "[[faults]]\ntype = \"kill\"\nvehicle = 2\nat = 1.0\nrestart = 2.5", "x.toml:25:11: faults[0].restart: must be in [0, 2], got 2.5"},
+    {0, "[[faults]]\ntype = \"sensor_jump\"\nvehicle = 2\nfrom = 1.0", "x.toml:21:1: faults[0].offset: required key is missing"},
+    {0, "[[faults]]\ntype = \"sensor_freeze\"\nvehicle = 2", "x.toml:21:1: faults[0].from: required key is missing"},
+    {0, "[[faults]]\ntype = \"sensor_freeze\"\nvehicle = 2\nfrom = 1.0\noffset = [1.0, 0.0]",
+     "x.toml:25:1: faults[0].offset: unknown key (not used by fault type \"sensor_freeze\")"},
     {0, "[bus]\nformation = \"vcan 0\"", "x.toml:22:13: bus.formation: not a network interface name: \"vcan 0\""},
     // the firmware's formats over the run (the slot trajectory, fc::SlotTrajectory)
     {3, "duration = 2.0\n[reference]\na = [1e12, 0.0]", "x.toml:5:5: reference.a: the reference acceleration on x (1e+12 DU/TU^2) exceeds the firmware's limit of 16384 (Q15.16, half its range)"},
