@@ -19,7 +19,10 @@ For every scenario:
     totals each vehicle process printed in its log (one count).
 
   /usr/bin/python3 host_sim/tools/fault_campaign.py [--only NAME ...] [--out DIR]
-        [--build build/host] [--table FILE] [--check] [--plots]
+        [--build build/host | --demo FORMATION_DEMO] [--table FILE] [--check] [--plots] [--reuse]
+
+The fault-free reference is the default scenario, flown first into OUT/default (the
+fault scenarios are it plus one fault).
 
 --check exits 1 unless every scenario meets its expectation (CAMPAIGN below) and every
 bookkeeping check above holds; --table writes the markdown table of docs/reliability.md.
@@ -43,34 +46,39 @@ ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 # recovery time (TU), and which vehicles must reject frames (None: no requirement).
 CAMPAIGN = [
     dict(name="fault-kill-v2", fault="V2 killed (SIGKILL) at 2.5 TU",
-         expected="V2 coasts; V3 flies on its lead's lead V1 (LEAD_LEAD) at twice the gap; the re-formed formation "
-                  "converges", onset=2.5, end=2.5, converged=True, max_rel=0.30, min_sep=0.05, recover=1.5,
-         judged={3: 1}),
-    dict(name="fault-restart-v2", fault="V2 killed at 2.0 TU, restarted cold at 2.5 TU",
-         expected="V3 re-forms behind V1 while V2 is down, returns behind V2 when it restarts; V2 re-enters from "
-                  "init; converges", onset=2.0, end=2.5, converged=True, max_rel=0.60, min_sep=0.05, recover=2.0,
-         judged={3: 2}),
-    dict(name="fault-loss-10", fault="10 % of all formation frames lost", expected="no visible effect (1-period "
-         "gaps bridged by extrapolation); converges as fault-free", onset=0.0, end=5.0, converged=True,
-         max_rel=None, min_sep=0.09, recover=None),
-    dict(name="fault-loss-30", fault="30 % of all formation frames lost", expected="as 10 %: the lead timeout (10 "
-         "periods) is never reached; converges", onset=0.0, end=5.0, converged=True, max_rel=None, min_sep=0.09,
-         recover=None),
+         expected="V2 coasts (the world feeds it zero commands); V3 flies on its lead's lead V1 (LEAD_LEAD: V1's "
+                  "deviation on V2's slot), i.e. at twice the gap behind V1, without a jump; the re-formed formation "
+                  "stays converged", onset=2.5, end=2.5, converged=True, max_rel=0.05, min_sep=0.09, recover=0.0,
+         max_excess=0.01, judged={3: 1}),
+    dict(name="fault-restart-v2", fault="V2 killed at 2.0 TU, restarted cold at 2.1 TU (a new process)",
+         expected="V3 re-forms behind V1 while V2 is down; V2 restarts from init (its first sample restarts its "
+                  "estimators), leaves init at once, and catches up under the 1.2 DU/TU^2 limit (0.2 above the "
+                  "reference's acceleration); V3 returns behind V2; converges again", onset=2.0, end=2.1,
+         converged=True, max_rel=0.30, min_sep=0.09, recover=2.0, max_excess=0.05, judged={3: 2}),
+    dict(name="fault-loss-10", fault="10 % of all formation frames lost (every sender, whole run)",
+         expected="a lost STATE_DEV is bridged by the previous one, extrapolated (docs/node.md); the lead timeout "
+                  "(10 periods in a row) is not reached; flies as fault-free", onset=0.0, end=5.0, converged=True,
+         max_rel=None, min_sep=0.09, recover=None, max_excess=0.001),
+    dict(name="fault-loss-30", fault="30 % of all formation frames lost (every sender, whole run)",
+         expected="as 10 %", onset=0.0, end=5.0, converged=True, max_rel=None, min_sep=0.09, recover=None,
+         max_excess=0.001),
     dict(name="fault-delay", fault="every formation frame 1 period late, 2.0-3.0 TU",
-         expected="age 2 is still accepted (max_frame_age 2); the frames queued at the window's end arrive twice "
-                  "in a period: the older is rejected (sequence); stays in the band", onset=2.0, end=3.0,
-         converged=True, max_rel=0.10, min_sep=0.09, recover=0.0),
+         expected="age 2 is still accepted (max_frame_age 2) and extrapolated over the extra period; at the window's "
+                  "end the late and the current frame arrive in send order, both accepted", onset=2.0, end=3.0,
+         converged=True, max_rel=0.10, min_sep=0.09, recover=0.0, max_excess=0.001),
     dict(name="fault-delay-stale", fault="V1's formation frames 3 periods late, 2.0-2.5 TU",
-         expected="V2, V4 reject V1's frames as stale, lose their lead after 10 periods (HOLD, then SLOT), recover "
-                  "when fresh frames return; stays near the band", onset=2.0, end=2.5, converged=True,
-         max_rel=0.30, min_sep=0.09, recover=1.0, rejecters=[2, 4]),
+         expected="V2 and V4 (lead V1) and V3 and V5 (lead's lead V1) reject every late frame as stale; V2, V4 lose "
+                  "their lead after 10 periods (HOLD, then SLOT: V1's ideal slot) and take it back when fresh frames "
+                  "return; V1 sits on its slot, so the formation barely moves", onset=2.0, end=2.5, converged=True,
+         max_rel=0.10, min_sep=0.09, recover=0.0, max_excess=0.001, rejecters=[2, 3, 4, 5]),
     dict(name="fault-sensor-freeze", fault="V3's position sensor stuck at its 2.0 TU sample until 2.3 TU",
-         expected="a stuck sensor that still reports is not detected by the node: V3 steers on a stale position "
-                  "and falls back; recovers after the window", onset=2.0, end=2.3, converged=True, max_rel=None,
-         min_sep=0.05, recover=2.0),
-    dict(name="fault-sensor-jump", fault="V3's position reads +0.05 DU in x, 2.0-2.1 TU",
-         expected="V3 acts on the jump (brakes: it believes it is ahead), within the command limits; recovers "
-                  "after the window", onset=2.0, end=2.1, converged=True, max_rel=None, min_sep=0.05, recover=2.0),
+         expected="a stuck sensor that still sends fresh frames is not detected (no sensor timeout): V3 steers on a "
+                  "stale position and falls behind its slot; recovers after the window", onset=2.0, end=2.3,
+         converged=True, max_rel=0.15, min_sep=0.09, recover=0.5, max_excess=0.03),
+    dict(name="fault-sensor-jump", fault="V3's position reads 0.05 DU too far ahead (x), 2.0-2.1 TU",
+         expected="V3 brakes (it believes it is ahead), within its limits; its followers see its published "
+                  "deviation; recovers after the window", onset=2.0, end=2.1, converged=True, max_rel=0.10,
+         min_sep=0.09, recover=0.0, max_excess=0.01),
 ]
 
 KIND_BASE = {"sync": 0x040, "state_dev": 0x080, "sensor_pos": 0x140, "sensor_vel": 0x180, "actuator": 0x1C0,
@@ -120,7 +128,20 @@ def vehicle_rejects(log_dir, vid):
     return total if found else None
 
 
-def measure(c, out):
+def spacing_by_key(rows, rate):
+    """(period, id) -> (spacing error, desired gap) of live trailing vehicles."""
+    out = {}
+    for r in rows:
+        if r["alive"] != "1":
+            continue
+        err = float(r["spacing_err"])
+        desired = float(r["lead_dist"]) - err
+        if desired > 1e-9:
+            out[(round(float(r["t"]) * rate), int(r["id"]))] = (err, desired)
+    return out
+
+
+def measure(c, out, base=None):
     summ = json.load(open(os.path.join(out, "summary.json")))
     rows = read_trace(os.path.join(out, "trace.csv"))
     vehicles = summ["vehicles"]
@@ -155,6 +176,24 @@ def measure(c, out):
     res.update(max_err=worst, max_rel=worst_rel, max_err_id=worst_id, max_err_t=worst_t)
     ct = summ["convergence_time"]
     res["recover"] = None if ct is None else max(0.0, ct - c["end"])
+    # Against the fault-free run (same formation, same start): the largest excess of the
+    # spacing error, and the time after the fault's end until the excess stays below
+    # 1 % of the desired gap.
+    res["excess"] = res["excess_id"] = res["excess_t"] = res["settle"] = None
+    if base is not None:
+        mine = spacing_by_key(rows, rate)
+        worst_x, last_out = 0.0, None
+        for key, (err, desired) in mine.items():
+            if key not in base:
+                continue
+            x = abs(err - base[key][0])
+            t = key[0] / rate
+            if t >= c["onset"] - 1e-9 and x > worst_x:
+                worst_x, res["excess_id"], res["excess_t"] = x, key[1], t
+            if t >= c["end"] - 1e-9 and x > 0.01 * desired and (last_out is None or t > last_out):
+                last_out = t
+        res["excess"] = worst_x
+        res["settle"] = 0.0 if last_out is None else last_out + 1.0 / rate - c["end"]
     # bus.log against the counters
     counts, syncs = bus_counts(os.path.join(out, "bus.log"))
     if len(syncs) != periods or min(syncs) != 0 or max(syncs) != periods - 1:
@@ -202,6 +241,8 @@ def measure(c, out):
     for vid, lead in c.get("judged", {}).items():
         if judged.get(vid) != lead:
             res["problems"].append(f"V{vid} judged against {judged.get(vid)}, expected V{lead}")
+    if c.get("max_excess") is not None and (res["excess"] is None or res["excess"] > c["max_excess"]):
+        res["problems"].append(f"excess over the fault-free run {res['excess']} > {c['max_excess']} DU")
     for vid in c.get("rejecters", []):
         if rej.get(vid, 0) == 0:
             res["problems"].append(f"V{vid} rejected nothing")
@@ -214,21 +255,27 @@ def fmt_row(c, r):
         conv += f" ({r['convergence_time']:.2f} TU)"
     err = (f"{r['max_err']:.4f} DU ({r['max_rel']:.1%}, V{r['max_err_id']} at {r['max_err_t']:.2f})"
            if r["max_err_id"] is not None else "-")
+    exc = (f"{r['excess']:.4f} DU (V{r['excess_id']} at {r['excess_t']:.2f})" if r.get("excess_id") is not None
+           else ("0" if r.get("excess") == 0 else "-"))
+    settle = "-" if r.get("settle") is None else f"{r['settle']:.2f} TU"
     rec = "-" if r["recover"] is None else ("0 (never left the band)" if r["recover"] == 0 else f"{r['recover']:.2f} TU")
     rej = ", ".join(f"V{k} {v}" for k, v in sorted(r["rejects"].items()) if v) or "none"
     rej += " (= logs)" if r["rejects_agree"] else " (**differ from logs**)"
-    return (f"| {c['fault']} | {c['expected']} | {conv} | {err} | {r['min_separation']:.4f} DU | {rec} | "
+    return (f"| {c['fault']} | {c['expected']} | {conv} | {err} | {exc} | {r['min_separation']:.4f} DU | {rec} | "
+            f"{settle} | "
             f"{r['rows']}, {r['log']} | {rej} | `./scripts/demo.sh host_sim/scenarios/{c['name']}.toml` |")
 
 
 TABLE_HEAD = ("| fault | expected behaviour | converged (re-formed) | largest spacing error after onset | "
-              "smallest separation | time to recover | trace rows, bus.log | rejections (summary.json) | "
-              "reproduce |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+              "largest excess over the fault-free run | smallest separation | back in the band | "
+              "back within 1 % of the fault-free run | trace rows, bus.log | rejections (summary.json) | "
+              "reproduce |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default=os.path.join(ROOT, "build", "host"))
+    ap.add_argument("--demo", default=None, help="the formation-demo binary (default: BUILD/host_sim/apps/formation-demo)")
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "campaign"))
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--table", default=None, help="write the markdown table here")
@@ -236,11 +283,19 @@ def main():
     ap.add_argument("--plots", action="store_true", help="draw each run's plots")
     ap.add_argument("--reuse", action="store_true", help="measure existing run directories, do not fly them")
     a = ap.parse_args()
-    demo = os.path.join(a.build, "host_sim", "apps", "formation-demo")
+    demo = a.demo or os.path.join(a.build, "host_sim", "apps", "formation-demo")
     todo = [c for c in CAMPAIGN if a.only is None or c["name"] in a.only]
     if a.only and len(todo) != len(a.only):
         raise SystemExit(f"fault_campaign.py: unknown scenario in {a.only}")
     lines, bad = [TABLE_HEAD], 0
+    # The fault-free reference: the default scenario (the fault scenarios are it plus a fault).
+    base_out = os.path.join(a.out, "default")
+    if not a.reuse:
+        subprocess.run([demo, os.path.join(ROOT, "host_sim", "scenarios", "default.toml"), "--out", base_out,
+                        "--no-plots"], stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, check=False)
+    base = None
+    if os.path.exists(os.path.join(base_out, "trace.csv")):
+        base = spacing_by_key(read_trace(os.path.join(base_out, "trace.csv")), 100)
     for c in todo:
         out = os.path.join(a.out, c["name"])
         scen = os.path.join(ROOT, "host_sim", "scenarios", c["name"] + ".toml")
@@ -255,7 +310,7 @@ def main():
                 bad += 1
                 continue
             print(f"{c['name']}: formation-demo status {p.returncode}, {wall:.0f} s")
-        r = measure(c, out)
+        r = measure(c, out, base)
         lines.append(fmt_row(c, r))
         verdict = "ok" if not r["problems"] else "FAIL"
         print(f"{verdict} {c['name']}: " + ("; ".join(r["problems"]) if r["problems"] else lines[-1]))

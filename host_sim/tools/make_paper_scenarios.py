@@ -185,12 +185,12 @@ to = 1.2""")
     # The fault campaign (docs/reliability.md, host_sim/tools/fault_campaign.py): each
     # fault after the formation converged (1.6 TU), on the default formation.
     files["fault-restart-v2"] = scenario(
-        "fault-restart-v2", "Case 4, V2 crashes at t = 2.0 TU and restarts cold at 2.5 TU: V3 re-forms behind V1, then "
+        "fault-restart-v2", "Case 4, V2 crashes at t = 2.0 TU and restarts cold at 2.1 TU: V3 re-forms behind V1, then "
         "behind V2 again", case=4, duration=5.0, extra="""[[faults]]
 type = "kill"
 vehicle = 2
 at = 2.0
-restart = 2.5""")
+restart = 2.1""")
     for pct in (10, 30):
         files[f"fault-loss-{pct}"] = scenario(
             f"fault-loss-{pct}", f"Case 4, {pct} % of every formation-bus frame lost (each sender, whole run)", case=4,

@@ -114,6 +114,15 @@ add_test(NAME demo_realtime
 set_tests_properties(demo_realtime PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600
   RUN_SERIAL TRUE)
 
+# The fault campaign (docs/reliability.md, "Fault campaign"): every fault scenario
+# through formation-demo (world + formation-vehicle processes inside UML), each outcome
+# checked against its expectation, the trace and bus.log complete, and summary.json's
+# rejection counts equal to the vehicles' own logs.
+add_test(NAME fault_campaign
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/host_sim/tools/fault_campaign.py --check
+          --demo $<TARGET_FILE:formation-demo> --out ${CMAKE_CURRENT_BINARY_DIR}/fault_campaign)
+set_tests_properties(fault_campaign PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 1800)
+
 # Sharded studies (formation-batch --shard I/N) and their spread over a local Dask cluster
 # (host_sim/tools/dask_sweep.py): merged, byte for byte the single-process study.
 add_test(NAME batch_shards_dask

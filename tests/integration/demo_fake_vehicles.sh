@@ -1,8 +1,10 @@
 #!/bin/sh
 # End-to-end: formation-demo -> (uml-run) -> formation-world + one formation-fake-vehicle
 # per vehicle over vcan. Checks exit statuses and outputs of a converging run and of a
-# run in which a kill fault ends vehicle 2 at t = 2.5 TU (expected: not converged,
-# status 1, the death recorded in summary.json, no "died unexpectedly"), and a realtime run.
+# run in which a kill fault ends vehicle 2 at t = 2.5 TU (expected: the stand-ins keep
+# their slots, so the formation re-formed behind V1 is converged, status 0; the death
+# recorded in summary.json, V3 judged against V1 at twice the gap, no "died
+# unexpectedly"), and a realtime run.
 #   demo_fake_vehicles.sh FORMATION_DEMO SOURCE_DIR WORK_DIR
 set -u
 demo=$1 src=$2 work=$3
@@ -30,7 +32,9 @@ check "grep -q ' vcan0 040#' '$work/default/bus.log'" "default: SYNC frames in b
   >"$work/kill.out" 2>&1
 rc=$?
 cat "$work/kill.out"
-check "[ $rc -eq 1 ]" "kill fault: not converged, status 1 (got $rc)"
+check "[ $rc -eq 0 ]" "kill fault: the re-formed formation converged, status 0 (got $rc)"
+check "grep -q '\"judged_lead\": 1, \"judged_separation\": 0.282842712, \"reformed_at\": 2.5' '$work/kill/summary.json'" \
+  "kill fault: V3 judged against V1 at twice the gap from 2.5 TU"
 check "! grep -q 'died unexpectedly' '$work/kill.out'" "kill fault: the scheduled death is not a failure"
 check "grep -q '\"died_at\": 2.5' '$work/kill/summary.json'" "kill fault: death at 2.5 TU in summary.json"
 # Realtime: wall-clock paced, so the result depends on the machine; only check that it
