@@ -1,6 +1,6 @@
 // formation-world: the simulator's world process (docs/simulator.md).
 //
-//   formation-world SCENARIO --out DIR [--realtime] [--progress-fd N]
+//   formation-world SCENARIO --out DIR [--realtime] [--progress-fd N] [--die-at-tick N]
 //
 // Owns the plants (RK4 unicycles), the sensors (optional noise), the actuators and the
 // clock, and is the formation's SYNC master (node 0). The per-period plant/sensor/actuator
@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <deque>
 #include <cmath>
 #include <cstdio>
@@ -93,6 +94,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "output directory")->required();
   app.add_flag("--realtime", realtime, "pace to the wall clock (overrides sim.mode)");
   app.add_option("--progress-fd", progress_fd, "write progress lines (t=..., result ...) to this descriptor");
+  std::int64_t die_at_tick = -1;
+  app.add_option("--die-at-tick", die_at_tick,
+                 "test hook: the SYNC master crashes (SIGKILL on itself) right after sending period N's frames");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -438,6 +442,10 @@ int main(int argc, char** argv) {
     states = core.states();  // the state at t_k that the sensors sample
     begin();
     transmit();
+    if (k == die_at_tick) {
+      report("formation-world: dying at tick " + std::to_string(k) + " (--die-at-tick)");
+      std::raise(SIGKILL);
+    }
     if (rt) {
       // Realtime: the period runs on the wall clock; the latest ACTUATOR received by its
       // end drives it (see pump), a vehicle without one holds its previous command.

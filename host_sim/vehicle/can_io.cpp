@@ -139,6 +139,7 @@ void FormationPort::mark_overrun(std::uint32_t lost) noexcept {
 
 void FormationPort::begin_period(std::uint32_t tick) noexcept {
   tick_ = tick;
+  started_ = true;
   while (!held_.empty() && !after(held_.front().first, tick)) {
     (void)sock_.send(held_.front().second);
     held_.pop_front();
@@ -152,6 +153,10 @@ bool FormationPort::has_state_for(std::uint8_t node, std::uint32_t tick) const n
 }
 
 hal::CanStatus FormationPort::send(const hal::CanFrame& frame) noexcept {
+  // The boot-up STATUS frames before the first period are repeated as long as the world
+  // takes to start: a drop fault's random draws for them would make which later frames
+  // are lost depend on that timing (the runs would not repeat).
+  if (!started_) return sock_.send(frame);
   for (const auto& w : faults_.mute) {
     if (in(w, tick_)) {
       ++muted_;

@@ -154,6 +154,7 @@ class FormationPort final : public hal::CanPort {
   std::vector<hal::CanFilter> filters_;
   std::array<std::uint8_t, 64> last_state_seq_{};  // newest STATE_DEV seq per node (0xFF: none)
   std::uint32_t tick_{0};
+  bool started_{false};  // a period began: the tx faults apply from then on (not to boot-up frames)
   std::uint32_t lost_{0};
   bool overrun_pending_{false};
   bool barrier_{false}, synced_{false};

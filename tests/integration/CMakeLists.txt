@@ -123,6 +123,14 @@ add_test(NAME fault_campaign
           --demo $<TARGET_FILE:formation-demo> --out ${CMAKE_CURRENT_BINARY_DIR}/fault_campaign)
 set_tests_properties(fault_campaign PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 1800)
 
+# The SYNC master (the world) crashes at tick 100: realtime vehicles reach fault mode
+# (zero command) within 6 periods, lockstep vehicles run no period after it.
+add_test(NAME sync_master_dies
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/sync_master_dies.sh $<TARGET_FILE:formation-demo>
+          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/sync_master_dies)
+set_tests_properties(sync_master_dies PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 600
+  RUN_SERIAL TRUE)
+
 # Sharded studies (formation-batch --shard I/N) and their spread over a local Dask cluster
 # (host_sim/tools/dask_sweep.py): merged, byte for byte the single-process study.
 add_test(NAME batch_shards_dask
