@@ -121,7 +121,7 @@ def main():
         n = len(d["t"])
         alive_n = next((i for i, al in enumerate(d["alive"]) if al < 0.5), n)
         label = f"V{lead}-V{vid}" if jl == lead else (
-            f"V{vid} lost" if jl is None else f"V{lead}-V{vid}, then V{jl}-V{vid} (re-formed)")
+            f"V{lead}-V{vid} (V{vid} lost)" if jl is None else f"V{lead}-V{vid}, then V{jl}-V{vid} (re-formed)")
         ax.plot(d["t"][:alive_n], d["lead_dist"][:alive_n], color=color[vid], lw=1.3, label=label)
     for i, dv in enumerate(dvals):
         ax.axhline(dv, color="k", ls="--", lw=1, label="desired separation" if i == 0 else None)
