@@ -1,6 +1,8 @@
 // VehicleNode: see vehicle_node.hpp and docs/node.md.
 #include "node/vehicle_node.hpp"
 
+#include <new>
+
 #include "protocol/state_dev.hpp"
 
 #include "protocol/ids.hpp"
@@ -77,7 +79,7 @@ VehicleNode::VehicleNode(const NodeConfig& cfg, hal::CanPort& bus, hal::Position
                                                                                  : LeadSource::slot;
 }
 
-bool VehicleNode::fresh(const Stream& s, std::uint32_t now) const noexcept {
+inline FX_INLINE bool VehicleNode::fresh(const Stream& s, std::uint32_t now) const noexcept {
   return s.heard && !s.seq.stale(now, cfg_.lead_timeout_ticks);
 }
 
@@ -93,7 +95,7 @@ proto::CanState VehicleNode::can_state() const noexcept {
 
 // ---------------------------------------------------------------- 1. sensor
 
-void VehicleNode::read_sensor(std::uint32_t now) noexcept {
+inline FX_INLINE void VehicleNode::read_sensor(std::uint32_t now) noexcept {
   hal::PositionSample& s = rx_sample_;  // a member: no zeroing per period
   const hal::SensorStatus st = sensor_.read(s);
   const bool usable = st == hal::SensorStatus::ok &&
@@ -105,35 +107,40 @@ void VehicleNode::read_sensor(std::uint32_t now) noexcept {
   // Estimator initial states are relative to the first position (node_config.hpp): the
   // controller takes them at its first step after this reset.
   if (!have_sample_) ctrl_.reset(cfg_.init);
-  sample_ = s;
+  in_.x = s.x;  // straight into the controller's input (the velocity is used only
+  in_.y = s.y;  // with measured rates, and copied either way)
+  in_.vx = s.vx;
+  in_.vy = s.vy;
   have_sample_ = true;
   last_sample_tick_ = now;
 }
 
 // ---------------------------------------------------------------- 2. receive
 
-void VehicleNode::drain(std::uint32_t now) noexcept {
+inline FX_INLINE void VehicleNode::drain(std::uint32_t now) noexcept {
   std::uint16_t taken = 0;
   hal::CanFrame& f = rx_frame_;  // a member: no per-frame zeroing (a memset at -Os)
-  while (taken < cfg_.rx_budget) {
+  const std::uint16_t budget = cfg_.rx_budget;
+  while (taken < budget) {
     const hal::CanStatus st = bus_.receive(f);
     if (st == hal::CanStatus::empty) break;
     ++taken;
+    if (st == hal::CanStatus::ok) [[likely]] {
+      ++counters_.rx_frames;
+      handle(f, now);
+      continue;
+    }
     if (st == hal::CanStatus::overrun) {
       ++counters_.rx_overruns;
       continue;
     }
-    if (st != hal::CanStatus::ok) {
-      ++counters_.rx_errors;
-      break;
-    }
-    ++counters_.rx_frames;
-    handle(f, now);
+    ++counters_.rx_errors;
+    break;
   }
   report_.frames_taken = taken;
 }
 
-void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
+inline FX_INLINE void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
   // Order of the checks (docs/node.md, "Rejection reasons"): each bad frame is counted
   // against exactly one reason, the first that applies.
   const proto::ParsedId p = proto::parse_id(f.id, f.extended);
@@ -180,7 +187,10 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
         rejects_.bump(proto::Reject::sequence);
         return;
       }
-      s->dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
+      s->dev.dx = m.dx;  // no velocity: read as 0 (at the reference rate)
+      s->dev.dy = m.dy;
+      s->dev.dvx = m.dvx;
+      s->dev.dvy = m.dvy;
       s->tick = now - age;
       s->heard = true;
       ++counters_.used;
@@ -214,7 +224,7 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
 
 // ---------------------------------------------------------------- 3. mode
 
-void VehicleNode::choose_source(std::uint32_t now) noexcept {
+inline FX_INLINE void VehicleNode::choose_source(std::uint32_t now) noexcept {
   LeadSource next = LeadSource::reference;
   if (cfg_.lead == no_vehicle || cfg_.controller.law == fc::Law::RateFree) {
     next = LeadSource::reference;
@@ -230,30 +240,35 @@ void VehicleNode::choose_source(std::uint32_t now) noexcept {
     if (!lost_) {
       lost_ = true;
       lost_tick_ = now;
-      hold_dev_ = dev_used_;
+      hold_dev_ = in_.lead;
     }
     next = (now - lost_tick_ < cfg_.hold_ticks) ? LeadSource::hold : LeadSource::slot;
   }
   if (next != source_) {
-    blend_from_ = dev_used_;
+    blend_from_ = in_.lead;
     blend_k_ = 0;
     source_ = next;
   }
 }
 
-Deviation VehicleNode::extrapolated(const Stream& s, std::uint32_t now) const noexcept {
+inline FX_INLINE Deviation VehicleNode::extrapolated(const Stream& s, std::uint32_t now) const noexcept {
   std::uint32_t ticks = now - s.tick;
   if (ticks > cfg_.lead_timeout_ticks) ticks = cfg_.lead_timeout_ticks;
   return fc::extrapolate(s.dev, ticks, cfg_.controller.period);
 }
 
-Deviation VehicleNode::blended(const Deviation& target) noexcept {
+inline FX_INLINE void VehicleNode::use_lead(const Deviation& target) noexcept {
   if (blend_k_ < cfg_.blend_ticks) ++blend_k_;
-  if (blend_k_ >= cfg_.blend_ticks) return target;  // exactly the target at the end of the ramp
+  if (blend_k_ >= cfg_.blend_ticks) {  // exactly the target at the end of the ramp
+    in_.lead = target;
+    return;
+  }
   const std::uint32_t w = blend_k_ * blend_inv_q16_;  // < 2^16 here: k < N, inv ~ 2^16 / N
   const std::uint32_t wc = w < q16_one ? w : q16_one;
-  return Deviation{mix(blend_from_.dx, target.dx, wc), mix(blend_from_.dy, target.dy, wc),
-                   mix(blend_from_.dvx, target.dvx, wc), mix(blend_from_.dvy, target.dvy, wc)};
+  in_.lead.dx = mix(blend_from_.dx, target.dx, wc);
+  in_.lead.dy = mix(blend_from_.dy, target.dy, wc);
+  in_.lead.dvx = mix(blend_from_.dvx, target.dvx, wc);
+  in_.lead.dvy = mix(blend_from_.dvy, target.dvy, wc);
 }
 
 // ---------------------------------------------------------------- 4.-6. law, actuate, publish
@@ -276,35 +291,48 @@ bool VehicleNode::send(const hal::CanFrame& f) noexcept {
 }
 
 void VehicleNode::command_zero(std::uint32_t now) noexcept {
+  fc::ControllerOutput& c = report_.control;  // zero: the law did not run
+  c.tick = now;
+  c.v_dot = c.u = c.w = fx::Accel::from_raw(0);
+  c.omega = fx::Rate::from_raw(0);
+  clear(c.publish);
+  c.flags = 0;
   report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, {}, {}, {}, now};
   report_.actuator = actuator_.command(report_.command);
 }
 
-void VehicleNode::run_law(std::uint32_t now) noexcept {
-  // Every field given (no zero-initialisation first); the lead's deviation is zero for
-  // the reference / the lead's ideal slot (choose_source).
-  const fc::ControllerInput in{now, slot_.sample(now - cfg_.t0_tick), sample_.x, sample_.y, sample_.vx, sample_.vy,
-                               dev_used_};
-  const fc::ControllerOutput out = ctrl_.step(in);
-  report_.control = out;
+inline FX_INLINE void VehicleNode::run_law(std::uint32_t now, std::uint8_t& faults) noexcept {
+  // The input is the member in_ (sample and lead deviation already in place); the slot
+  // sample and the controller's output are constructed where they are kept (a prvalue
+  // initialises the object directly: no 36-byte output and 64-byte input copied per
+  // period).
+  in_.tick = now;
+  ::new (static_cast<void*>(&in_.slot)) fc::SlotSample(slot_.sample(now - cfg_.t0_tick));
+  const fc::ControllerOutput& out =
+      *::new (static_cast<void*>(&report_.control)) fc::ControllerOutput(ctrl_.step(in_));
   report_.law_ran = true;
   // The state frame goes out before the actuator command (docs/protocol.md section 8):
   // in lockstep the world's next SYNC then finds every follower's lead state on the bus.
-  publish_state(now);
+  publish_state(now, faults);
 
-  report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, out.v_dot, {}, out.omega, now};
-  report_.actuator = actuator_.command(report_.command);
+  hal::ActuatorCommand& cmd = report_.command;
+  cmd.mode = hal::ActuatorCommand::Mode::accel_rate;
+  cmd.v_dot = out.v_dot;
+  cmd.v = fx::Vel::from_raw(0);
+  cmd.omega = out.omega;
+  cmd.tick = now;
+  report_.actuator = actuator_.command(cmd);
   if ((out.flags & (fc::kAccelLimited | fc::kOmegaLimited)) != 0 || report_.actuator == hal::ActuatorStatus::saturated) {
-    report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::actuator_limited);
+    faults = static_cast<std::uint8_t>(faults | proto::fault::actuator_limited);
   }
 }
 
-void VehicleNode::publish_state(std::uint32_t now) noexcept {
+inline FX_INLINE void VehicleNode::publish_state(std::uint32_t now, std::uint8_t& faults) noexcept {
   const fc::Deviation& p = report_.control.publish;
   // Packed in place into the node's transmit buffer (cfg_.id is a checked vehicle number).
   const std::uint8_t clamped = proto::wire::pack_state_dev(
       tx_, cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
-  if (clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
+  if (clamped != 0) faults = static_cast<std::uint8_t>(faults | proto::fault::state_clamped);
   report_.published = send(tx_);
 }
 
@@ -356,7 +384,7 @@ void VehicleNode::schedule(std::uint32_t now) noexcept {
 
 const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   const std::uint32_t now = t.number;
-  if (!started_) {
+  if (!started_) [[unlikely]] {
     started_ = true;
     start_tick_ = now;
     schedule(now);
@@ -364,28 +392,20 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   ++counters_.steps;
   counters_.ticks_missed += t.missed;
 
-  // A new report, field by field (StepReport{} is a 92-byte memset at -Os, per period).
+  // The report: only what not every path below writes is set here (StepReport{} is a
+  // 92-byte memset at -Os; mode, lead_dev, control, command, actuator and frames_taken
+  // are written by both paths). The fault bits of the period collect in a local.
   report_.tick = now;
-  report_.mode = proto::Mode::init;
-  report_.source = LeadSource::reference;
-  report_.faults = 0;
-  clear(report_.lead_dev);
-  fc::ControllerOutput& c = report_.control;
-  c.tick = now;
-  c.v_dot = c.u = c.w = fx::Accel::from_raw(0);
-  c.omega = fx::Rate::from_raw(0);
-  clear(c.publish);
-  c.flags = 0;
-  report_.command = hal::ActuatorCommand{hal::ActuatorCommand::Mode::accel_rate, {}, {}, {}, now};
-  report_.actuator = hal::ActuatorStatus::ok;
-  report_.frames_taken = 0;
-  report_.law_ran = false;
   report_.published = false;
   report_.status_sent = false;
+  std::uint8_t faults = 0;
 
-  if (cfg_error_ != NodeConfigError::ok) {
+  if (cfg_error_ != NodeConfigError::ok) [[unlikely]] {
     report_.mode = proto::Mode::fault;
-    report_.faults = proto::fault::config_error;
+    report_.source = LeadSource::reference;
+    clear(report_.lead_dev);
+    report_.law_ran = false;
+    faults = proto::fault::config_error;
     // Drain so that the queue does not overflow; nothing received is used.
     std::uint16_t n = 0;
     while (n < max_rx_budget && bus_.receive(rx_frame_) != hal::CanStatus::empty) ++n;
@@ -395,58 +415,56 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
     read_sensor(now);                         // 1
     drain(now);                               // 2
     choose_source(now);                       // 3
-    // The lead's deviation the law uses (zero: the reference, or the lead's ideal slot).
+    // The lead's deviation the law uses (zero: the reference, or the lead's ideal slot),
+    // blended into in_.lead.
     switch (source_) {
-      case LeadSource::lead: target_ = extrapolated(lead_, now); break;
-      case LeadSource::lead_lead: target_ = extrapolated(lead_lead_, now); break;
-      case LeadSource::hold: target_ = hold_dev_; break;
-      case LeadSource::slot:
-      case LeadSource::reference: clear(target_); break;
-    }
-    if (source_ == LeadSource::reference) {
-      clear(dev_used_);
-    } else {
-      dev_used_ = blended(target_);
+      case LeadSource::lead: use_lead(extrapolated(lead_, now)); break;
+      case LeadSource::lead_lead:
+        use_lead(extrapolated(lead_lead_, now));
+        break;
+      case LeadSource::hold: use_lead(hold_dev_); break;
+      case LeadSource::slot: use_lead(Deviation{}); break;
+      case LeadSource::reference: clear(in_.lead); break;
     }
     report_.source = source_;
-    report_.lead_dev = dev_used_;
+    report_.lead_dev = in_.lead;
 
     const bool sensor_timed_out = have_sample_ && now - last_sample_tick_ > cfg_.sensor_timeout_ticks;
     const bool grace = source_ == LeadSource::slot && !lost_;
+    proto::Mode mode = proto::Mode::init;
     if (!have_sample_) {
-      report_.mode = proto::Mode::init;
+      mode = proto::Mode::init;
     } else if (sensor_timed_out) {
-      report_.mode = proto::Mode::fault;
+      mode = proto::Mode::fault;
     } else if (grace) {
-      report_.mode = proto::Mode::init;
+      mode = proto::Mode::init;
     } else {
       switch (source_) {
         case LeadSource::reference:
         case LeadSource::lead:
-        case LeadSource::lead_lead: report_.mode = proto::Mode::normal; break;
-        case LeadSource::hold: report_.mode = proto::Mode::lead_lost; break;
-        case LeadSource::slot: report_.mode = proto::Mode::reference_only; break;
+        case LeadSource::lead_lead: mode = proto::Mode::normal; break;
+        case LeadSource::hold: mode = proto::Mode::lead_lost; break;
+        case LeadSource::slot: mode = proto::Mode::reference_only; break;
       }
     }
-    if (sensor_timed_out) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::sensor_timeout);
-    if (lost_ || source_ == LeadSource::lead_lead) {
-      report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::lead_stale);
-    }
-    if (ref_mismatch_) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::ref_mismatch);
-    if (t.missed != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::sync_lost);
+    report_.mode = mode;
+    if (sensor_timed_out) faults = static_cast<std::uint8_t>(faults | proto::fault::sensor_timeout);
+    if (lost_ || source_ == LeadSource::lead_lead) faults = static_cast<std::uint8_t>(faults | proto::fault::lead_stale);
+    if (ref_mismatch_) faults = static_cast<std::uint8_t>(faults | proto::fault::ref_mismatch);
+    if (t.missed != 0) faults = static_cast<std::uint8_t>(faults | proto::fault::sync_lost);
 
-    if (have_sample_ && !sensor_timed_out) {
-      run_law(now);                           // 4, 5, 6 (state frame)
+    if (have_sample_ && !sensor_timed_out) [[likely]] {
+      run_law(now, faults);                   // 4, 5, 6 (state frame)
     } else {
+      report_.law_ran = false;
       command_zero(now);
     }
     if (report_.actuator != hal::ActuatorStatus::ok && report_.actuator != hal::ActuatorStatus::saturated) {
       ++counters_.actuator_failures;
     }
   }
-  if (bus_.state() != hal::CanState::error_active) {
-    report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::bus_error);
-  }
+  if (bus_.state() != hal::CanState::error_active) faults = static_cast<std::uint8_t>(faults | proto::fault::bus_error);
+  report_.faults = faults;
   const bool mode_changed = report_.mode != last_mode_;
   if (mode_changed) {
     ++counters_.mode_changes;
@@ -458,7 +476,7 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
   if (status_now || mode_changed) {
     send_status();                            // 6 (status, at its lower rate)
   } else {
-    faults_accum_ = static_cast<std::uint8_t>(faults_accum_ | report_.faults);
+    faults_accum_ = static_cast<std::uint8_t>(faults_accum_ | faults);
   }
   const std::uint32_t status_period = cfg_error_ == NodeConfigError::ok ? cfg_.status_period_ticks : 10u;
   status_due_ = status_now ? status_period - 1u : status_due_ - 1u;

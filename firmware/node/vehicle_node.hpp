@@ -151,15 +151,18 @@ class VehicleNode {
     bool heard{false};
   };
 
+  // The parts of one period. Each is called once per step() and forced inline there
+  // (FX_INLINE in vehicle_node.cpp): one function, no call overhead, the report's
+  // fields and the fault bits in registers, no Deviation passed through the stack.
   void read_sensor(std::uint32_t now) noexcept;
   void drain(std::uint32_t now) noexcept;
   void handle(const hal::CanFrame& f, std::uint32_t now) noexcept;
   void choose_source(std::uint32_t now) noexcept;
-  Deviation blended(const Deviation& target) noexcept;
   [[nodiscard]] Deviation extrapolated(const Stream& s, std::uint32_t now) const noexcept;
-  void run_law(std::uint32_t now) noexcept;
+  void use_lead(const Deviation& target) noexcept;  ///< in_.lead = target, blended
+  void run_law(std::uint32_t now, std::uint8_t& faults) noexcept;
   void command_zero(std::uint32_t now) noexcept;
-  void publish_state(std::uint32_t now) noexcept;
+  void publish_state(std::uint32_t now, std::uint8_t& faults) noexcept;
   void send_status() noexcept;
   void send_ref_check() noexcept;
   void schedule(std::uint32_t now) noexcept;
@@ -181,14 +184,16 @@ class VehicleNode {
   NodeCounters counters_{};
   StepReport report_{};
 
-  hal::PositionSample sample_{};
+  // The controller's input, kept as a member and filled in place: the last usable
+  // sensor sample (x, y, vx, vy), the lead's deviation the law uses (`lead`: after
+  // blending; zero for the reference or the lead's ideal slot), and per period the
+  // tick and the slot sample. No per-period copy of a sample or an input struct.
+  fc::ControllerInput in_{};
   hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call)
   hal::CanFrame tx_{};               // STATE_DEV transmit buffer, packed in place each period
   hal::PositionSample rx_sample_{};  // sensor read buffer (likewise)
-  Deviation target_{};               // the lead source's deviation before blending
   Deviation hold_dev_{};
   Deviation blend_from_{};
-  Deviation dev_used_{};
   std::uint32_t blend_inv_q16_{0};   // round(2^16 / blend_ticks)
   std::uint32_t blend_k_{0};         // ticks since the last source switch (saturates)
   std::uint32_t start_tick_{0};
