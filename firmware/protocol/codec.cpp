@@ -58,7 +58,7 @@ EncodeResult start(Kind k, std::uint8_t node) noexcept {
 }
 
 EncodeResult finish(EncodeResult r, std::uint64_t w) noexcept {
-  bits::store_le(w, r.frame.data, r.frame.len);
+  bits::store_frame(w, r.frame);  // = store_le(w, data, len), as two word stores
   return r;
 }
 
@@ -68,7 +68,7 @@ DecodeStatus open(const hal::CanFrame& f, Kind k, std::uint8_t& node, std::uint6
   const DecodeStatus s = check_frame(f, k);
   if (s != DecodeStatus::ok) return s;
   node = static_cast<std::uint8_t>(f.id & ((1u << node_bits) - 1u));
-  w = bits::load_le(f.data, f.len);
+  w = bits::load_frame(f);  // = load_le(f.data, f.len), from two word loads
   return DecodeStatus::ok;
 }
 

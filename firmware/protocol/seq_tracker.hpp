@@ -66,7 +66,9 @@ class SeqTracker {
 
   /// Classify counter `seq` (taken modulo 2^Bits) arriving at receiver tick `now`
   /// (any free-running tick; only differences are used, modulo 2^32).
-  constexpr SeqVerdict observe(std::uint32_t seq, std::uint32_t now) noexcept { return classify(seq & mask, now, true); }
+  [[gnu::always_inline]] constexpr SeqVerdict observe(std::uint32_t seq, std::uint32_t now) noexcept {
+    return classify(seq & mask, now, true);
+  }
 
   /// As observe(seq, now) without the resync-by-time rule (no receiver clock).
   constexpr SeqVerdict observe(std::uint32_t seq) noexcept { return classify(seq & mask, 0, false); }
@@ -91,7 +93,7 @@ class SeqTracker {
     c = (c > UINT32_MAX - by) ? UINT32_MAX : c + by;
   }
 
-  constexpr SeqVerdict accept(std::uint32_t seq, std::uint32_t now, SeqVerdict v) noexcept {
+  [[gnu::always_inline]] constexpr SeqVerdict accept(std::uint32_t seq, std::uint32_t now, SeqVerdict v) noexcept {
     has_ = true;
     last_ = seq;
     last_tick_ = now;
@@ -105,7 +107,9 @@ class SeqTracker {
     return v;
   }
 
-  constexpr SeqVerdict classify(std::uint32_t seq, std::uint32_t now, bool timed) noexcept {
+  // Forced inline: a receiver calls it once per accepted state frame, and the call
+  // (the 8-byte verdict returned through memory) costs a third of it on ARMv6-M.
+  [[gnu::always_inline]] constexpr SeqVerdict classify(std::uint32_t seq, std::uint32_t now, bool timed) noexcept {
     if (!has_) return accept(seq, now, {SeqClass::first, 0});
     if (timed && now - last_tick_ >= resync_after_) return accept(seq, now, {SeqClass::resync, 0});
     const std::uint32_t d = (seq - last_) & mask;

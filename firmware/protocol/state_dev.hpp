@@ -19,6 +19,7 @@
 
 #include "fixed/fixed.hpp"
 #include "hal/can_frame.hpp"
+#include "protocol/bits.hpp"
 #include "protocol/ids.hpp"
 #include "protocol/messages.hpp"
 
@@ -78,7 +79,7 @@ constexpr FX_INLINE std::uint8_t pack_state_dev(hal::CanFrame& f, std::uint8_t v
   f.len = frame_length(Kind::state_dev);
   f.extended = false;
   f.remote = false;
-  f.data = std::bit_cast<std::array<std::uint8_t, 8>>(std::array<std::uint32_t, 2>{lo, hi});
+  bits::set_payload_words(f, lo, hi);
   return clamped;
 }
 
@@ -86,7 +87,7 @@ constexpr FX_INLINE std::uint8_t pack_state_dev(hal::CanFrame& f, std::uint8_t v
 /// the caller checked: into `out` (vehicle from the identifier's node field). ok, or
 /// out_of_range for a missing position or half a velocity (`out` unspecified then).
 constexpr FX_INLINE DecodeStatus unpack_state_dev(const hal::CanFrame& f, DevScale sc, StateDev& out) noexcept {
-  const auto words = std::bit_cast<std::array<std::uint32_t, 2>>(f.data);
+  const std::array<std::uint32_t, 2> words = bits::payload_words(f);
   const std::uint32_t lo = words[0], hi = words[1];
   constexpr std::int32_t na = -dev_limit - 1;
   const std::int32_t cx = sext15(lo);

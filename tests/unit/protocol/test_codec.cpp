@@ -263,6 +263,38 @@ TEST(ProtocolCodec, ActuatorRoundTrip) {
   }
 }
 
+// The word-wise payload access of the codec (bits::load_frame / store_frame: two
+// aligned 32-bit words, masked to the length) against the byte loops load_le /
+// store_le, for every length 0..15 (a malformed frame may claim more than 8) and
+// random payloads; and payload_words against the bytes in little-endian order.
+TEST(ProtocolCodec, WordPayloadAccessEqualsByteLoops) {
+  auto g = prototest::rng(21);
+  for (int i = 0; i < kSamples; ++i) {
+    hal::CanFrame f;
+    const std::uint64_t w = g();
+    for (unsigned j = 0; j < 8; ++j) f.data[j] = static_cast<std::uint8_t>(g());
+    f.len = static_cast<std::uint8_t>(i % 16);
+    CHECK(proto::bits::load_le(f.data, f.len) == proto::bits::load_frame(f));
+    const auto words = proto::bits::payload_words(f);
+    CHECK(words[0] == (static_cast<std::uint32_t>(f.data[0]) | static_cast<std::uint32_t>(f.data[1]) << 8 |
+                       static_cast<std::uint32_t>(f.data[2]) << 16 | static_cast<std::uint32_t>(f.data[3]) << 24));
+    CHECK(words[1] == (static_cast<std::uint32_t>(f.data[4]) | static_cast<std::uint32_t>(f.data[5]) << 8 |
+                       static_cast<std::uint32_t>(f.data[6]) << 16 | static_cast<std::uint32_t>(f.data[7]) << 24));
+    hal::CanFrame a = f, b = f;
+    proto::bits::store_le(w, a.data, a.len);
+    proto::bits::store_frame(w, b);
+    CHECK(a.data == b.data);
+  }
+  // constexpr: the constant-evaluation branch is the same layout.
+  constexpr std::uint64_t k = [] {
+    hal::CanFrame f;
+    f.len = 6;
+    proto::bits::store_frame(0x1122334455667788ull, f);
+    return proto::bits::load_frame(f);
+  }();
+  CHECK(k == 0x334455667788ull);
+}
+
 TEST(ProtocolCodec, SyncRefCheckStatusRoundTrip) {
   auto g = prototest::rng(9);
   for (int i = 0; i < kSamples; ++i) {
