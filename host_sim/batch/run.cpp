@@ -208,7 +208,8 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
       const auto vr = s.reference.velocity(t);
       const double ex = vr.x + fast::to_double(c.publish.dvx), ey = vr.y + fast::to_double(c.publish.dvy);
       if (t >= 1.0) {
-        const double tx = x.v * std::cos(x.psi), ty = x.v * std::sin(x.psi);
+        const sim::CosSin& cs = world.heading_cos_sin(i);  // cos/sin of x.psi, kept by the world
+        const double tx = x.v * cs.c, ty = x.v * cs.s;
         const double ang = std::atan2(tx * ey - ty * ex, tx * ex + ty * ey);
         r.max_rate_angle_deg = std::max(r.max_rate_angle_deg, std::fabs(ang) * 180.0 / M_PI);
       }
@@ -243,7 +244,11 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
     const scenario::Vec2d ref = s.reference.position(t1);
     for (std::size_t i = 0; i < n; ++i) {
       const sim::UnicycleState& x = world.states()[i];
-      const double d = std::hypot(x.x - (ref.x + s.vehicles[i].slot.x), x.y - (ref.y + s.vehicles[i].slot.y));
+      const double dx = x.x - (ref.x + s.vehicles[i].slot.x), dy = x.y - (ref.y + s.vehicles[i].slot.y);
+      // Clearly inside (dx^2 + dy^2 is hypot^2 to a few ulps): no hypot needed; NaN and
+      // inf fail the test and take the exact check below.
+      if (dx * dx + dy * dy < 0.999e6 && std::isfinite(x.v)) continue;
+      const double d = std::hypot(dx, dy);
       if (!std::isfinite(d) || !std::isfinite(x.v) || d > 1000.0) diverged = true;
     }
     r.end_time = t1;

@@ -12,27 +12,44 @@
 
 namespace sim {
 
-UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps) noexcept {
+CosSin cos_sin(double a) noexcept {
+  CosSin r;
+  ::sincos(a, &r.s, &r.c);  // glibc; what GCC emits for a std::cos/std::sin pair at -O2
+  return r;
+}
+
+UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps, CosSin at_psi,
+                                 CosSin& next) noexcept {
   // The same floating-point operations as sim::unicycle_step, in the same order: since
   // psi' = omega and v' = vdot do not depend on the state, stage 3 is evaluated at the
   // angle and speed of stage 2 (s.psi + h/2 omega, s.v + h/2 vdot), so k3 == k2 exactly
   // and one cos/sin pair per substep is saved. tests/unit/batch checks bit equality.
   const double h = dt / substeps;
   const double h2 = h / 2;
+  CosSin t1 = at_psi;
   for (int i = 0; i < substeps; ++i) {
-    const double c1 = std::cos(s.psi), s1 = std::sin(s.psi);
+    if (i > 0) t1 = cos_sin(s.psi);
+    const double c1 = t1.c, s1 = t1.s;
     const double k1x = s.v * c1, k1y = s.v * s1;
     const double p2 = s.psi + h2 * u.omega, v2 = s.v + h2 * u.vdot;
-    const double c2 = std::cos(p2), s2 = std::sin(p2);
+    const CosSin t2 = cos_sin(p2);
+    const double c2 = t2.c, s2 = t2.s;
     const double k2x = v2 * c2, k2y = v2 * s2;
     const double p4 = s.psi + h * u.omega, v4 = s.v + h * u.vdot;
-    const double c4 = std::cos(p4), s4 = std::sin(p4);
+    const CosSin t4 = cos_sin(p4);
+    const double c4 = t4.c, s4 = t4.s;
     const double k4x = v4 * c4, k4y = v4 * s4;
     s = UnicycleState{s.x + h / 6 * (k1x + 2 * k2x + 2 * k2x + k4x), s.y + h / 6 * (k1y + 2 * k2y + 2 * k2y + k4y),
                       s.psi + h / 6 * (u.omega + 2 * u.omega + 2 * u.omega + u.omega),
                       s.v + h / 6 * (u.vdot + 2 * u.vdot + 2 * u.vdot + u.vdot)};
   }
+  next = cos_sin(s.psi);
   return s;
+}
+
+UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps) noexcept {
+  CosSin next;
+  return unicycle_step_lean(s, u, dt, substeps, cos_sin(s.psi), next);
 }
 
 WorldCore::WorldCore(const scenario::Scenario& s)
@@ -52,6 +69,7 @@ WorldCore::WorldCore(const scenario::Scenario& s)
     ids_.push_back(v.id);
     index_of_id_[static_cast<std::size_t>(v.id)] = static_cast<std::int8_t>(i);
     x_.push_back(UnicycleState{v.initial.x, v.initial.y, v.initial.psi, v.initial.v});
+    trig_.push_back(cos_sin(v.initial.psi));
     rng_.emplace_back(s.sensors.seed * 0x100000001B3ull + static_cast<std::uint64_t>(v.id));
   }
   u_.assign(x_.size(), UnicycleInput{});
@@ -81,8 +99,10 @@ const std::vector<WorldFrame>& WorldCore::begin_period() {
     v.vehicle = node;
     v.seq = seq;
     if (send_velocity_) {
-      v.vx = batch::fast::to_q<16>(speed * std::cos(head));
-      v.vy = batch::fast::to_q<16>(speed * std::sin(head));
+      // Without noise the sensed heading is the state's: its cos/sin are kept with it.
+      const CosSin cs = noisy_ ? cos_sin(head) : trig_[i];
+      v.vx = batch::fast::to_q<16>(speed * cs.c);
+      v.vy = batch::fast::to_q<16>(speed * cs.s);
     }
     v.valid = send_velocity_;
     out_.push_back(WorldFrame{proto::encode(v).frame, scenario::Bus::io});
@@ -120,7 +140,7 @@ void WorldCore::end_period() noexcept {
   for (std::size_t i = 0; i < x_.size(); ++i) {
     if (fresh_[i] == 0) ++stats_[i].late;
     fresh_[i] = 0;
-    x_[i] = unicycle_step_lean(x_[i], u_[i], dt_, substeps_);
+    x_[i] = unicycle_step_lean(x_[i], u_[i], dt_, substeps_, trig_[i], trig_[i]);
   }
   ++tick_;
 }

@@ -54,6 +54,21 @@ namespace sim {
 /// cos/sin evaluations per substep (see world_core.cpp). The world integrates with it.
 UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps) noexcept;
 
+/// cos and sin of one angle from one libm sincos call: the same two doubles as std::cos
+/// and std::sin of it (GCC at -O2 turns such a pair into this very call anyway).
+struct CosSin {
+  double c{1.0}, s{0.0};
+};
+[[nodiscard]] CosSin cos_sin(double a) noexcept;
+
+/// unicycle_step_lean with cos/sin of s.psi given (`at_psi`, cos_sin(s.psi)): the first
+/// stage's pair, which the world already has from the sensors of the period. Returns the
+/// state after `substeps` substeps; `next` receives cos_sin of the new psi (for the next
+/// period's sensors, stage 1 and the batch's rate angle). Bit-identical to
+/// unicycle_step_lean (tests/unit/batch).
+UnicycleState unicycle_step_lean(UnicycleState s, const UnicycleInput& u, double dt, int substeps, CosSin at_psi,
+                                 CosSin& next) noexcept;
+
 /// A frame the world transmits, with the bus it goes on.
 struct WorldFrame {
   hal::CanFrame frame{};
@@ -87,6 +102,9 @@ class WorldCore {
   [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
   /// True states at time() (before begin_period: the state the sensors sample).
   [[nodiscard]] const std::vector<UnicycleState>& states() const noexcept { return x_; }
+  /// cos and sin of states()[i].psi (kept with the state: one sincos per vehicle and
+  /// period serves the sensors, the plant's first RK4 stage and the batch's metrics).
+  [[nodiscard]] const CosSin& heading_cos_sin(std::size_t i) const noexcept { return trig_[i]; }
   /// Commands held over the last integrated period (after end_period: the previous one).
   [[nodiscard]] const std::vector<UnicycleInput>& commands() const noexcept { return u_; }
   /// Whether vehicle i's command of the current period arrived (valid until end_period).
@@ -106,6 +124,7 @@ class WorldCore {
   std::vector<int> ids_;
   std::array<std::int8_t, 64> index_of_id_{};   // -1: not a vehicle of this world
   std::vector<UnicycleState> x_;
+  std::vector<CosSin> trig_;  // cos_sin(x_[i].psi)
   std::vector<UnicycleInput> u_;
   std::vector<std::uint8_t> fresh_;
   std::vector<scenario::NormalRng> rng_;

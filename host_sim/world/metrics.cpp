@@ -18,9 +18,18 @@ void FormationMetrics::observe(double t, const std::vector<Vec2>& p) {
   ++samples_;
   bool inside = true;
   worst_rel_ = 0;
+  // A pair whose squared distance is clearly above the minimum so far cannot lower it:
+  // dx^2 + dy^2 is within a few ulps of hypot^2 (relative 1e-15), so with a margin of
+  // 1e-9 the skipped pairs are exactly those for which hypot(dx, dy) >= min_sep_; the
+  // minimum and its time come out bit for bit as with a hypot per pair (NaN and inf
+  // distances fail the test and take the hypot). Saves most of the hypot calls once
+  // the formation holds its spacing.
+  const double skip_above = min_sep_ * min_sep_ * (1.0 + 1e-9);
   for (std::size_t i = 0; i < p.size(); ++i) {
     for (std::size_t j = i + 1; j < p.size(); ++j) {
-      const double d = std::hypot(p[i].x - p[j].x, p[i].y - p[j].y);
+      const double dx = p[i].x - p[j].x, dy = p[i].y - p[j].y;
+      if (dx * dx + dy * dy > skip_above) continue;
+      const double d = std::hypot(dx, dy);
       if (d < min_sep_) {
         min_sep_ = d;
         min_sep_t_ = t;

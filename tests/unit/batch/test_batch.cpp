@@ -103,6 +103,34 @@ TEST(BatchWorld, LeanRk4IsBitIdenticalToUnicycleStep) {
   }
 }
 
+// The world keeps cos/sin of each heading with the state (WorldCore::heading_cos_sin)
+// and hands them to the plant's first RK4 stage: a chain of periods through the
+// cos/sin-passing variant equals the chain of plain unicycle_step, and the pair it
+// returns is std::cos / std::sin of the new heading, bit for bit.
+TEST(BatchWorld, CachedHeadingTrigEqualsUnicycleStep) {
+  std::mt19937_64 rng(test_seed());
+  std::uniform_real_distribution<double> acc(-3, 3), om(-4, 4), ang(-50, 50);
+  for (int run = 0; run < 200; ++run) {
+    sim::UnicycleState a{0.5, -1.0, ang(rng), 1.0 + run * 0.01};
+    sim::UnicycleState b = a;
+    sim::CosSin cs = sim::cos_sin(b.psi);
+    CHECK(cs.c == std::cos(b.psi));
+    CHECK(cs.s == std::sin(b.psi));
+    for (int k = 0; k < 50; ++k) {
+      const sim::UnicycleInput u{acc(rng), om(rng)};
+      const int sub = 1 + (run + k) % 3;
+      a = sim::unicycle_step(a, u, 0.01, sub);
+      b = sim::unicycle_step_lean(b, u, 0.01, sub, cs, cs);
+      CHECK(a.x == b.x);
+      CHECK(a.y == b.y);
+      CHECK(a.psi == b.psi);
+      CHECK(a.v == b.v);
+      CHECK(cs.c == std::cos(a.psi));
+      CHECK(cs.s == std::sin(a.psi));
+    }
+  }
+}
+
 TEST(BatchWorld, FastConversionsEqualHostConvert) {
   std::mt19937_64 rng(test_seed());
   std::uniform_real_distribution<double> mag(-40, 40);
