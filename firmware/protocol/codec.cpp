@@ -64,7 +64,18 @@ EncodeResult finish(EncodeResult r, std::uint64_t w) noexcept {
 
 /// Header checks shared by all decoders; on ok, `node` holds the id's node number and
 /// `w` the payload word.
-DecodeStatus open(const hal::CanFrame& f, Kind k, std::uint8_t& node, std::uint64_t& w) noexcept {
+inline FX_INLINE DecodeStatus open(const hal::CanFrame& f, Kind k, std::uint8_t& node, std::uint64_t& w) noexcept {
+  // The frame a decoder expects, tested directly (k is a constant here): a classical
+  // data frame whose identifier is k's function code with a node legal for k, and k's
+  // length; exactly the frames check_frame passes. Anything else gets check_frame's
+  // exact reason.
+  const std::uint32_t n = f.id - (static_cast<std::uint32_t>(k) << node_bits);
+  if (!f.extended && !f.remote && n < (1u << node_bits) && node_valid(k, static_cast<std::uint8_t>(n)) &&
+      f.len == frame_length(k)) [[likely]] {
+    node = static_cast<std::uint8_t>(n);
+    w = bits::load_frame(f);
+    return DecodeStatus::ok;
+  }
   const DecodeStatus s = check_frame(f, k);
   if (s != DecodeStatus::ok) return s;
   node = static_cast<std::uint8_t>(f.id & ((1u << node_bits) - 1u));

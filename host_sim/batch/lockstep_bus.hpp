@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -115,25 +116,26 @@ class LockstepBus {
 
   /// Deliver everything in flight (see the file comment).
   void step() noexcept {
-    // Stable insertion sort of the in-flight entries by arbitration key (ties: send order).
+    // Stable insertion sort of the in-flight entries' indices by arbitration key (ties:
+    // send order): the 24-byte entries stay where they are.
     std::array<std::uint32_t, InFlight> key;
-    for (std::size_t i = 0; i < n_flight_; ++i) key[i] = hal::fake::arbitration_key(flight_[i].frame);
-    for (std::size_t i = 1; i < n_flight_; ++i) {
-      const Entry e = flight_[i];
-      const std::uint32_t k = key[i];
+    std::array<std::uint16_t, InFlight> order;
+    static_assert(InFlight <= 65536, "LockstepBus: in-flight indices are 16-bit");
+    const std::size_t n = n_flight_;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t k = hal::fake::arbitration_key(flight_[i].frame);
       std::size_t j = i;
       while (j > 0 && key[j - 1] > k) {
-        flight_[j] = flight_[j - 1];
         key[j] = key[j - 1];
+        order[j] = order[j - 1];
         --j;
       }
-      flight_[j] = e;
       key[j] = k;
+      order[j] = static_cast<std::uint16_t>(i);
     }
-    const std::size_t n = n_flight_;
     n_flight_ = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const Entry& e = flight_[i];
+      const Entry& e = flight_[order[i]];
       std::uint64_t mask = 0;
       if (e.frame.extended || e.frame.remote) {  // the table covers standard data frames
         for (std::size_t p = 0; p < Ports; ++p) {
@@ -143,8 +145,10 @@ class LockstepBus {
         mask = route_[e.frame.id & hal::CanFrame::std_id_mask];
       }
       mask &= ~(std::uint64_t{1} << e.sender);
-      for (std::size_t p = 0; mask != 0; ++p, mask >>= 1) {
-        if ((mask & 1u) != 0) ports_[p].deliver(e.frame);
+      while (mask != 0) {
+        const auto p = static_cast<std::size_t>(std::countr_zero(mask));
+        mask &= mask - 1u;
+        ports_[p].deliver(e.frame);
       }
     }
   }
