@@ -417,14 +417,17 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
     choose_source(now);                       // 3
     // The lead's deviation the law uses (zero: the reference, or the lead's ideal slot),
     // blended into in_.lead.
-    switch (source_) {
-      case LeadSource::lead: use_lead(extrapolated(lead_, now)); break;
-      case LeadSource::lead_lead:
-        use_lead(extrapolated(lead_lead_, now));
-        break;
-      case LeadSource::hold: use_lead(hold_dev_); break;
-      case LeadSource::slot: use_lead(Deviation{}); break;
-      case LeadSource::reference: clear(in_.lead); break;
+    // (The normal case first: a switch is a table helper call on ARMv6-M.)
+    if (source_ == LeadSource::lead) [[likely]] {
+      use_lead(extrapolated(lead_, now));
+    } else {
+      switch (source_) {
+        case LeadSource::lead: break;
+        case LeadSource::lead_lead: use_lead(extrapolated(lead_lead_, now)); break;
+        case LeadSource::hold: use_lead(hold_dev_); break;
+        case LeadSource::slot: use_lead(Deviation{}); break;
+        case LeadSource::reference: clear(in_.lead); break;
+      }
     }
     report_.source = source_;
     report_.lead_dev = in_.lead;
@@ -438,14 +441,12 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
       mode = proto::Mode::fault;
     } else if (grace) {
       mode = proto::Mode::init;
+    } else if (source_ == LeadSource::hold) {
+      mode = proto::Mode::lead_lost;
+    } else if (source_ == LeadSource::slot) {
+      mode = proto::Mode::reference_only;
     } else {
-      switch (source_) {
-        case LeadSource::reference:
-        case LeadSource::lead:
-        case LeadSource::lead_lead: mode = proto::Mode::normal; break;
-        case LeadSource::hold: mode = proto::Mode::lead_lost; break;
-        case LeadSource::slot: mode = proto::Mode::reference_only; break;
-      }
+      mode = proto::Mode::normal;  // reference, lead, lead_lead
     }
     report_.mode = mode;
     if (sensor_timed_out) faults = static_cast<std::uint8_t>(faults | proto::fault::sensor_timeout);

@@ -89,7 +89,7 @@ class SeqTracker {
   }
 
  private:
-  static constexpr void inc(std::uint32_t& c, std::uint32_t by = 1) noexcept {
+  [[gnu::always_inline]] static constexpr void inc(std::uint32_t& c, std::uint32_t by = 1) noexcept {
     c = (c > UINT32_MAX - by) ? UINT32_MAX : c + by;
   }
 
