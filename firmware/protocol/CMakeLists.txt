@@ -3,3 +3,5 @@
 # top level configures after firmware/: target names resolve at generate time.
 target_sources(formation_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/codec.cpp)
 target_link_libraries(formation_core PUBLIC formation_hal_api)
+# The UAV case's io-bus frames (aircraft sensors, control surfaces): aircraft_io.hpp.
+target_sources(formation_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/aircraft_io.cpp)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Generate docs/formation.dbc, the DBC description of the formation CAN protocol.
 
-The layouts below mirror firmware/protocol/messages.hpp (the header is the contract;
+The layouts below mirror firmware/protocol/messages.hpp and aircraft_io.hpp (the headers are the contract;
 this file is its transcription for standard tools). tests/unit/protocol_dbc checks that
 the committed DBC equals this script's output and that canmatrix decodes frames made by
 the firmware's encoders to the values that were encoded.
@@ -26,7 +26,11 @@ PROFILES = {
 
 NODE_BITS = 6
 FUNCTION_CODE = {"SYNC": 1, "STATE_DEV": 2, "STATE_ABS_POS": 3, "STATE_ABS_VEL": 4, "SENSOR_POS": 5,
-                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9}
+                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9,
+                 # the UAV case's io-bus frames (firmware/protocol/aircraft_io.hpp), codes 10..14
+                 "AIR_ATT": 10, "AIR_RATE": 11, "AIR_VEL": 12, "AIR_ALT": 13, "AIR_CTRL": 14}
+# Aircraft frames in metres, seconds and radians whatever the deviation profile.
+PI_CODE = lambda frac: -(-7244019458077122843 // (1 << (61 - frac)))  # ceil(pi 2^frac), aircraft_io.cpp
 MODES = ["init", "normal", "lead_lost", "reference_only", "fault", "safe_stop"]
 LAWS = ["full_state", "luenberger", "passive_filter", "rate_free"]
 ACT_MODES = ["accel_rate", "speed_rate"]
@@ -113,6 +117,25 @@ def layouts(profile):
                       [Sig("check", 0, 32, False, comment="reference_check() of the sender's configuration"),
                        Sig("version", 32, 8, False, comment="protocol version of the sender"), seq(40)]),
         "STATUS": (8, 200, "Heartbeat: mode, law, faults, rejection counters; bits 62..63 reserved (0)", status),
+        # aircraft_io.hpp: 100 Hz in the UAV demo; codes beyond the stated ranges are rejected
+        "AIR_ATT": (8, 10, "Simulator world -> aircraft: Euler angles (UAV case, io bus)",
+                    [Sig(n, 20 * i, 20, True, 17, "rad", f"{n}, |{n}| <= pi", lo=-PI_CODE(17), hi=PI_CODE(17))
+                     for i, n in enumerate(["phi", "theta", "psi"])] + [seq(60)]),
+        "AIR_RATE": (8, 10, "Simulator world -> aircraft: body rates (UAV case, io bus)",
+                     [Sig(n, 20 * i, 20, True, 16, "rad/s", f"body rate {n}") for i, n in enumerate("pqr")]
+                     + [seq(60)]),
+        "AIR_VEL": (8, 10, "Simulator world -> aircraft: air-relative body velocity (UAV case, io bus)",
+                    [Sig(n, 20 * i, 20, True, 13, "m/s", f"body velocity {n} (air data)") for i, n in enumerate("uvw")]
+                    + [seq(60)]),
+        "AIR_ALT": (8, 10, "Simulator world -> aircraft: altitude, horizontal ground speed, course (UAV case, io bus)",
+                    [Sig("h", 0, 24, True, 10, "m", "altitude above the NED origin"),
+                     Sig("speed", 24, 18, False, 12, "m/s", "horizontal ground speed"),
+                     Sig("course", 42, 18, True, 15, "rad", "ground-track direction, |course| <= pi",
+                         lo=-PI_CODE(15), hi=PI_CODE(15)), seq(60)]),
+        "AIR_CTRL": (8, 10, "Aircraft -> simulator world: control surfaces and throttle (UAV case, io bus); "
+                            "bits 58..59 reserved (0)",
+                     [Sig(n, 15 * i, 15, True, 14, "rad", f"{n} deflection") for i, n in enumerate(["de", "da", "dr"])]
+                     + [Sig("throttle", 45, 13, False, 12, "", "throttle 0..1", hi=4096), seq(60)]),
     }
 
 
@@ -130,7 +153,8 @@ def messages(vehicles, profile):
             nodes = list(range(1, vehicles + 1))
         for n in nodes:
             name = kind if kind == "SYNC" else f"{kind}_{n:02d}"
-            sender = "WORLD" if (n == 0 or kind.startswith("SENSOR")) else f"V{n:02d}"
+            sender = "WORLD" if (n == 0 or kind.startswith("SENSOR") or
+                                 (kind.startswith("AIR_") and kind != "AIR_CTRL")) else f"V{n:02d}"
             out.append((name, (fc << NODE_BITS) | n, dlc, sender, cycle, comment, sigs))
     return out
 

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "fixed/host_convert.hpp"
+#include "protocol/aircraft_io.hpp"
 #include "protocol/protocol.hpp"
 
 namespace {
@@ -61,6 +62,15 @@ void print_ids() {
                {Kind::sensor_pos, "SENSOR_POS"}, {Kind::sensor_vel, "SENSOR_VEL"},       {Kind::actuator, "ACTUATOR"},
                {Kind::ref_check, "REF_CHECK"},   {Kind::status, "STATUS"}};
   std::printf("SYNC %u\n", proto::id_of(Kind::sync, 0).id);
+  using AK = proto::air::Kind;
+  const struct {
+    AK k;
+    const char* name;
+  } air_kinds[] = {{AK::attitude, "AIR_ATT"}, {AK::rates, "AIR_RATE"}, {AK::body_vel, "AIR_VEL"},
+                   {AK::alt_track, "AIR_ALT"}, {AK::controls, "AIR_CTRL"}};
+  for (const auto& k : air_kinds) {
+    for (int n = 1; n <= kVehicles; ++n) std::printf("%s %u\n", nn(k.name, n).c_str(), proto::air::id_of(k.k, static_cast<std::uint8_t>(n)).id);
+  }
   for (const auto& k : kinds) {
     for (int n = 0; n <= kVehicles; ++n) {
       const auto r = proto::id_of(k.k, static_cast<std::uint8_t>(n));
@@ -195,6 +205,50 @@ int main(int argc, char** argv) {
       w.phys(rep == 2 ? "v" : "vdot", a, l16);
       w.phys("omega", om, std::ldexp(1.0, -fx::Rate::frac_bits));
       w.raw("seq", m.seq);
+      w.next();
+    }
+    // The UAV case's aircraft frames (aircraft_io.hpp), random in range.
+    {
+      namespace air = proto::air;
+      using fx::host::to_double;
+      const auto s = static_cast<std::uint8_t>(g() % 16);
+      const double pi = 3.14159265358979323846;
+      air::Attitude at{v, s, to_q<29>(uni(-pi, pi)), to_q<29>(uni(-1.5, 1.5)), to_q<29>(uni(-pi, pi))};
+      w.frame(air::encode(at), nn("AIR_ATT", n));
+      w.phys("phi", to_double(at.phi), std::ldexp(1.0, -air::att_frac));
+      w.phys("theta", to_double(at.theta), std::ldexp(1.0, -air::att_frac));
+      w.phys("psi", to_double(at.psi), std::ldexp(1.0, -air::att_frac));
+      w.raw("seq", s);
+      w.next();
+      air::Rates rt{v, s, to_q<24>(uni(-7.9, 7.9)), to_q<24>(uni(-7.9, 7.9)), to_q<24>(uni(-7.9, 7.9))};
+      w.frame(air::encode(rt), nn("AIR_RATE", n));
+      w.phys("p", to_double(rt.p), std::ldexp(1.0, -air::rate_frac));
+      w.phys("q", to_double(rt.q), std::ldexp(1.0, -air::rate_frac));
+      w.phys("r", to_double(rt.r), std::ldexp(1.0, -air::rate_frac));
+      w.raw("seq", s);
+      w.next();
+      air::BodyVel bv{v, s, to_q<16>(uni(-63, 63)), to_q<16>(uni(-63, 63)), to_q<16>(uni(-63, 63))};
+      w.frame(air::encode(bv), nn("AIR_VEL", n));
+      w.phys("u", to_double(bv.u), std::ldexp(1.0, -air::vel_frac));
+      w.phys("v", to_double(bv.v), std::ldexp(1.0, -air::vel_frac));
+      w.phys("w", to_double(bv.w), std::ldexp(1.0, -air::vel_frac));
+      w.raw("seq", s);
+      w.next();
+      air::AltTrack al{v, s, to_q<16>(uni(-8000, 8000)), to_q<16>(uni(0, 63)), to_q<29>(uni(-pi, pi))};
+      w.frame(air::encode(al), nn("AIR_ALT", n));
+      w.phys("h", to_double(al.h), std::ldexp(1.0, -air::h_frac));
+      w.phys("speed", to_double(al.speed), std::ldexp(1.0, -air::speed_frac));
+      w.phys("course", to_double(al.course), std::ldexp(1.0, -air::course_frac));
+      w.raw("seq", s);
+      w.next();
+      air::Controls ct{v, s, {to_q<29>(uni(-0.99, 0.99)), to_q<29>(uni(-0.99, 0.99)), to_q<29>(uni(-0.99, 0.99))},
+                       to_q<30>(uni(0, 1))};
+      w.frame(air::encode(ct), nn("AIR_CTRL", n));
+      w.phys("de", to_double(ct.surface[0]), std::ldexp(1.0, -air::surface_frac));
+      w.phys("da", to_double(ct.surface[1]), std::ldexp(1.0, -air::surface_frac));
+      w.phys("dr", to_double(ct.surface[2]), std::ldexp(1.0, -air::surface_frac));
+      w.phys("throttle", to_double(ct.throttle), std::ldexp(1.0, -air::throttle_frac));
+      w.raw("seq", s);
       w.next();
     }
     // Status: every field.

@@ -14,3 +14,6 @@ formation_add_test(NAME test_autopilot_fixed SOURCES ../main.cpp test_autopilot_
 # The five-aircraft closed loop and the UAV scenario loader.
 formation_add_test(NAME test_uav_formation SOURCES ../main.cpp test_uav_formation.cpp LIBS formation_design formation_scenario)
 target_compile_definitions(test_uav_formation PRIVATE FORMATION_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/host_sim/scenarios")
+
+# The aircraft io-bus frames (firmware/protocol/aircraft_io.hpp).
+formation_add_test(NAME test_aircraft_io SOURCES ../main.cpp test_aircraft_io.cpp LIBS formation_core)
