@@ -17,3 +17,6 @@ target_compile_definitions(test_uav_formation PRIVATE FORMATION_SCENARIO_DIR="${
 
 # The aircraft io-bus frames (firmware/protocol/aircraft_io.hpp).
 formation_add_test(NAME test_aircraft_io SOURCES ../main.cpp test_aircraft_io.cpp LIBS formation_core)
+
+# The UAV case over CAN: nodes + autopilot actuators on in-memory buses vs formation-uav.
+formation_add_test(NAME test_uav_link SOURCES ../main.cpp test_uav_link.cpp LIBS formation_uav)
