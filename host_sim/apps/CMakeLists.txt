@@ -41,4 +41,11 @@ target_link_libraries(formation-autopilot-config PRIVATE formation_design CLI11:
 
 # The paper's UAV case in one process (docs/uav.md).
 add_executable(formation-uav formation_uav.cpp)
-target_link_libraries(formation-uav PRIVATE formation_design formation_scenario CLI11::CLI11)
+target_link_libraries(formation-uav PRIVATE formation_uav formation_design formation_scenario CLI11::CLI11)
+
+# The UAV case as firmware processes over CAN (docs/uav.md): one aircraft's node +
+# autopilot, and the world of five 6-DOF aircraft.
+add_executable(formation-uav-vehicle formation_uav_vehicle.cpp)
+target_link_libraries(formation-uav-vehicle PRIVATE formation_uav formation_vehicle CLI11::CLI11)
+add_executable(formation-uav-world formation_uav_world.cpp)
+target_link_libraries(formation-uav-world PRIVATE formation_uav formation_hal_linux CLI11::CLI11)
