@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Plots one formation-uav run directory (trace.csv, summary.json) like the paper's
+"""Plots one UAV run directory (trace.csv, summary.json of formation-uav or of the
+multi-process demo, ./scripts/demo.sh host_sim/scenarios/uav-formation.toml) like the paper's
 Figs. 8-13 (Sec. VI.B):
 
   fig8_uav_formation.png   plan view (north = x, east = y) of the five aircraft, start
@@ -35,7 +36,8 @@ def read(run):
     by = {}
     with open(os.path.join(run, "trace.csv"), newline="") as f:
         for r in csv.DictReader(f):
-            by.setdefault(int(r["vehicle"]), []).append({k: float(v) for k, v in r.items()})
+            # the multi-process world leaves the autopilot's command columns empty
+            by.setdefault(int(r["vehicle"]), []).append({k: float(v) if v != "" else math.nan for k, v in r.items()})
     summary = {}
     p = os.path.join(run, "summary.json")
     if os.path.exists(p):

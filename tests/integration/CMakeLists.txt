@@ -120,3 +120,12 @@ add_test(NAME batch_shards_dask
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_shards.sh $<TARGET_FILE:formation-batch>
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch_shards)
 set_tests_properties(batch_shards_dask PROPERTIES LABELS "integration" TIMEOUT 300)
+
+# The UAV case as firmware processes over vcan (docs/uav.md): five formation-uav-vehicle
+# and the formation-uav-world inside UML for 40 s; convergence, separation, altitude
+# band, every frame in its period, bus.log against the DBC and the trace, the trace
+# equal to formation-uav --over-can byte for byte.
+add_test(NAME uav_demo_end_to_end
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/uav_demo_end_to_end.sh $<TARGET_FILE_DIR:formation-uav-world>
+          $<TARGET_FILE:formation-uav> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/uav_demo_end_to_end)
+set_tests_properties(uav_demo_end_to_end PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
