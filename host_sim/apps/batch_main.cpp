@@ -28,6 +28,7 @@
 
 #include "batch/run.hpp"
 #include "batch/study.hpp"
+#include "batch/uav_batch.hpp"
 #include "scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
@@ -71,6 +72,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;  // --help: 0; any bad option or file: 2
   }
 
+  // Aircraft scenarios (plant = "aerosonde"...): the UAV path, batch/uav_batch.hpp.
+  if (!files.empty() && batch::is_uav_scenario(files.front())) {
+    if (!trace_dir.empty() || !world_trace.empty() || bench || !shard.empty() || opt.settle > 0) {
+      std::fprintf(stderr, "formation-batch: aircraft scenarios take --runs, --seed, --threads, --out, --max-duration "
+                           "(s) and --quiet only\n");
+      return 2;
+    }
+    return batch::uav_batch_main(files, {runs, seed0, threads, out_path, quiet, opt.max_duration});
+  }
   std::vector<scenario::Scenario> scenarios;
   try {
     for (const auto& f : files) scenarios.push_back(scenario::load_file(f));

@@ -14,7 +14,6 @@
 #include <iostream>
 
 #include <algorithm>
-#include <random>
 
 #include "design/uav_formation.hpp"
 #include "design/uav_link.hpp"
@@ -59,25 +58,16 @@ int main(int argc, char** argv) {
   o.double_autopilot = dbl;
   if (mc_runs > 0) {
     // Monte Carlo over initial spreads: the scenario's slots, gains and plant, each
-    // vehicle's start drawn afresh per run.
-    if (o.vehicles.empty()) o.vehicles = design::paper_uav_vehicles(100, o.trim_speed);
-    std::mt19937_64 rng(mc_seed);
-    std::uniform_real_distribution<double> u01(0, 1);
+    // vehicle's start drawn afresh per run, run k from seed mc_seed + k (design::uav_spread).
     std::filesystem::create_directories(out);
     std::ofstream f(std::filesystem::path(out) / "mc.csv");
     f << "run,converged,convergence_time_s,min_separation_m,altitude_band_m,max_bank_deg,saturated_steps\n";
     std::vector<double> tc, sep, alt;
     int failed = 0;
     for (int k = 0; k < mc_runs; ++k) {
-      design::UavFormationOptions ok = o;
-      ok.trace_every = 0;
-      for (auto& v : ok.vehicles) {
-        const double rr = mc_radius * std::sqrt(u01(rng)), a = 2 * 3.14159265358979323846 * u01(rng);
-        v.pos_error = {rr * std::cos(a), rr * std::sin(a)};
-        v.speed = o.trim_speed + mc_speed * (2 * u01(rng) - 1);
-        v.heading = mc_heading_deg * (2 * u01(rng) - 1) * 3.14159265358979323846 / 180.0;
-      }
-      const design::UavFormationResult r = design::run_uav_formation(ok);
+      const design::UavFormationOptions ok =
+          design::uav_spread(o, mc_seed + static_cast<unsigned long long>(k), {mc_radius, mc_speed, mc_heading_deg});
+      const design::UavFormationResult r = over_can ? design::run_uav_lockstep(ok) : design::run_uav_formation(ok);
       f << k << ',' << (r.converged() ? 1 : 0) << ',' << (r.converged() ? *r.convergence_time : -1) << ','
         << r.min_separation << ',' << r.alt_dev_max << ',' << r.max_bank * 57.29577951308232 << ','
         << r.surface_saturated_steps << '\n';
@@ -93,8 +83,8 @@ int main(int argc, char** argv) {
       std::printf("  %-22s min %.2f  median %.2f  mean %.2f  max %.2f %s\n", what, v.front(), v[v.size() / 2],
                   sum / static_cast<double>(v.size()), v.back(), unit);
     };
-    std::printf("%s Monte Carlo: %d runs (seed %llu, radius %.0f m, speed +-%.1f m/s, heading +-%.0f deg), %d not converged\n",
-                name.c_str(), mc_runs, mc_seed, mc_radius, mc_speed, mc_heading_deg, failed);
+    std::printf("%s Monte Carlo%s: %d runs (seeds %llu + run, radius %.0f m, speed +-%.1f m/s, heading +-%.0f deg), %d not converged\n",
+                name.c_str(), over_can ? " over CAN" : "", mc_runs, mc_seed, mc_radius, mc_speed, mc_heading_deg, failed);
     mm(tc, "convergence time", "s");
     mm(sep, "minimum separation", "m");
     mm(alt, "altitude band", "m");

@@ -9,3 +9,10 @@ target_link_libraries(formation_batch PUBLIC formation_vehicle formation_scenari
 
 add_executable(formation-batch ${CMAKE_SOURCE_DIR}/host_sim/apps/batch_main.cpp)
 target_link_libraries(formation-batch PRIVATE formation_batch CLI11::CLI11)
+
+# The aircraft path (docs/uav.md, "Batch runner"): formation-batch on an aircraft scenario.
+find_package(tomlplusplus REQUIRED)
+add_library(formation_uav_batch STATIC uav_batch.cpp)
+target_link_libraries(formation_uav_batch PUBLIC formation_uav formation_scenario tomlplusplus::tomlplusplus
+  formation_host_warnings Threads::Threads)
+target_link_libraries(formation-batch PRIVATE formation_uav_batch)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <stdexcept>
 
 #include "fixed/host_convert.hpp"
@@ -448,6 +449,24 @@ UavFormationResult run_uav_lockstep(const UavFormationOptions& opt) {
     world.end_period();
   }
   return world.result();
+}
+
+// ---------------------------------------------------------------- Monte Carlo
+
+UavFormationOptions uav_spread(const UavFormationOptions& base, std::uint64_t seed, const UavSpread& spread) {
+  UavFormationOptions o = base;
+  o.vehicles = uav_vehicles(base);
+  o.trace_every = 0;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  constexpr double pi = 3.14159265358979323846;
+  for (auto& v : o.vehicles) {
+    const double rr = spread.radius * std::sqrt(u01(rng)), a = 2 * pi * u01(rng);
+    v.pos_error = {rr * std::cos(a), rr * std::sin(a)};
+    v.speed = base.trim_speed + spread.speed * (2 * u01(rng) - 1);
+    v.heading = spread.heading_deg * (2 * u01(rng) - 1) * pi / 180.0;
+  }
+  return o;
 }
 
 // ---------------------------------------------------------------- outputs

@@ -150,6 +150,16 @@ class UavWorld {
 /// oracle of the multi-process run). Throws std::invalid_argument for a bad design.
 UavFormationResult run_uav_lockstep(const UavFormationOptions& opt);
 
+/// Monte Carlo over initial spreads (formation-uav --monte-carlo, formation-batch on an
+/// aircraft scenario): `base` with every aircraft's start drawn afresh from its own
+/// std::mt19937_64(seed): position error uniform in a disc of `radius` m around its
+/// slot, speed trim +- `speed` m/s, heading +- `heading_deg` (uniform); no trace.
+/// Run r of a study uses seed0 + r, so any run is reproduced from its seed alone.
+struct UavSpread {
+  double radius{50}, speed{2}, heading_deg{5};
+};
+UavFormationOptions uav_spread(const UavFormationOptions& base, std::uint64_t seed, const UavSpread& spread = {});
+
 /// trace.csv and summary.json of a UAV run into `dir` (formation-uav's format; the
 /// trace's command columns are empty when `commands` is false: the world of the
 /// multi-process run does not see the autopilot's internal commands).

@@ -20,3 +20,7 @@ formation_add_test(NAME test_aircraft_io SOURCES ../main.cpp test_aircraft_io.cp
 
 # The UAV case over CAN: nodes + autopilot actuators on in-memory buses vs formation-uav.
 formation_add_test(NAME test_uav_link SOURCES ../main.cpp test_uav_link.cpp LIBS formation_uav)
+
+# The batch runner's aircraft path against formation-uav (--over-can and single process).
+formation_add_test(NAME test_uav_batch SOURCES ../main.cpp test_uav_batch.cpp LIBS formation_uav_batch)
+target_compile_definitions(test_uav_batch PRIVATE FORMATION_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/host_sim/scenarios")
