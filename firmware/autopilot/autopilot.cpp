@@ -47,6 +47,16 @@ ApConfigError AutopilotConfig::validate() const noexcept {
   for (const ApValue& x : xi_max) {
     if (x.raw < 0) return ApConfigError::BadIntegrator;
   }
+  // The bound that makes step()'s plain 64-bit sums exact: per control, the sum of the
+  // |raw| gains it uses below 2^32, so |sum of products| < 2^31 * 2^32 = 2^63 for any
+  // int32 operands (every partial sum too).
+  const auto mag = [](ApGain g) { return static_cast<std::uint64_t>(g.raw < 0 ? -static_cast<std::int64_t>(g.raw) : g.raw); };
+  for (std::size_t i = 0; i < kInputs; ++i) {
+    std::uint64_t l1 = mag(n[i][oV]) + mag(n[i][oH]);
+    for (const ApGain& g : kx[i]) l1 += mag(g);
+    for (const ApGain& g : kxi[i]) l1 += mag(g);
+    if (l1 >= (std::uint64_t{1} << 32)) return ApConfigError::GainsTooLarge;
+  }
   return ApConfigError::Ok;
 }
 
@@ -108,11 +118,13 @@ AutopilotOutput Autopilot::step(const AutopilotInput& in) noexcept {
   std::array<std::int32_t, kOutputs> xi{};
   for (std::size_t j = 0; j < kOutputs; ++j) xi[j] = fx::sat32(fx::shift_round64(xi_[j], 12));  // Q32 -> Q20
 
-  // 3-4. du = N y* - Kx x - Kxi xi (Q24 x Q20 = Q44), controls = trim + du
+  // 3-4. du = N y* - Kx x - Kxi xi (Q24 x Q20 = Q44), controls = trim + du. Plain
+  // int64 sums: validate()'s gain bound keeps every partial sum below 2^63 (header), so
+  // they equal the saturating sums they replaced (2026-12-18) bit for bit.
   for (std::size_t i = 0; i < kInputs; ++i) {
-    std::int64_t acc = fx::add_sat64(smul(c.n[i][oV].raw, ys_v), smul(c.n[i][oH].raw, ys_h));
-    for (std::size_t j = 0; j < kStates; ++j) acc = fx::sub_sat64(acc, smul(c.kx[i][j].raw, x[j]));
-    for (std::size_t j = 0; j < kOutputs; ++j) acc = fx::sub_sat64(acc, smul(c.kxi[i][j].raw, xi[j]));
+    std::int64_t acc = smul(c.n[i][oV].raw, ys_v) + smul(c.n[i][oH].raw, ys_h);
+    for (std::size_t j = 0; j < kStates; ++j) acc -= smul(c.kx[i][j].raw, x[j]);
+    for (std::size_t j = 0; j < kOutputs; ++j) acc -= smul(c.kxi[i][j].raw, xi[j]);
     if (i < 3) {
       const std::int64_t d = fx::add_sat64(c.surface_trim[i].raw, fx::shift_round64(acc, 15));  // Q44 -> Q29
       const std::int64_t lim = c.surface_max.raw;

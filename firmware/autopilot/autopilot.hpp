@@ -9,7 +9,9 @@
 //      x = [u-u*, v, w-w*, p, q, r, phi, theta-theta*, wrap(psi-psi_cmd), h-h_ref];
 //      set point y* = [v_cmd - V*, (psi: in the wrapped error), 0, h_cmd - h_ref];
 //   3. du = N y* - Kx x - Kxi xi: 4 x (10 + 4 + 2) products 32x32 -> 64 bits summed
-//      exactly, rounded once into Q2.29 (surfaces, rad) / the throttle;
+//      exactly in plain int64 (no saturation: validate() bounds every row of gains,
+//      sum |raw| < 2^32, so with |operand| <= 2^31 no partial sum reaches 2^63), rounded
+//      once into Q2.29 (surfaces, rad) / the throttle;
 //   4. controls = trim + du, clamped to +-surface_max and [throttle_min, throttle_max];
 //   5. the integrators xi += T [speed - v_cmd, wrap(course - psi_cmd), v, h - h_cmd],
 //      each clamped to +-xi_max (anti-windup).
@@ -21,7 +23,7 @@
 // gains Q7.24 (+-128), the commands in 64 bits (v_cmd Q32, psi_cmd Q3.60), the
 // integrators in 64 bits with 32 fraction bits, narrowed to Q11.20 for the product.
 // Contract: no heap, no exceptions, no floating point, no division; errors are values.
-// Cost: 64 32x32 multiplies per step (docs/performance.md, "Autopilot step").
+// Cost: 64 32x32 multiply-accumulates per step (docs/uav.md, "Fixed-point autopilot").
 #pragma once
 
 #include <array>
@@ -47,6 +49,8 @@ enum class ApConfigError : std::uint8_t {
   BadPeriod,       ///< period not > 0
   BadLimits,       ///< surface_max <= 0, throttle range empty or outside [0, 1], v_cmd range empty
   BadIntegrator,   ///< an xi_max < 0
+  GainsTooLarge,   ///< a row of the used gains [n_V n_h kx kxi] has sum |raw| >= 2^32 (sum |gain|
+                   ///< >= 256): the step's plain 64-bit sum could overflow (header, step 3)
 };
 
 /// Everything the autopilot needs (produced on the host by design::make_autopilot_config).

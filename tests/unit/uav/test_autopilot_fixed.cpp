@@ -76,6 +76,20 @@ TEST(AutopilotFixed, ConfigurationErrorsAreValues) {
   c = good;
   c.xi_max[2] = fx::Q<20>::from_raw(-1);
   CHECK(a.configure(c) == fa::ApConfigError::BadIntegrator);
+  // the gain bound behind the plain 64-bit sums: per control, sum |raw| < 2^32 over the
+  // 16 gains used (n_V, n_h, kx, kxi); 16 x 268435455 passes, 16 x 2^28 = 2^32 does not
+  c = good;
+  const auto fill = [&](std::int32_t raw) {
+    c.n[1][fa::oV] = c.n[1][fa::oH] = fa::ApGain::from_raw(raw);
+    for (auto& g : c.kx[1]) g = fa::ApGain::from_raw(raw);
+    for (auto& g : c.kxi[1]) g = fa::ApGain::from_raw(-raw);
+  };
+  fill(268435455);
+  c.n[1][fa::oPsi] = fa::ApGain::max();  // unused by the step: not counted
+  CHECK(c.validate() == fa::ApConfigError::Ok);
+  fill(268435456);
+  CHECK(a.configure(c) == fa::ApConfigError::GainsTooLarge);
+  CHECK(good.validate() == fa::ApConfigError::Ok);
   CHECK(!a.configured());  // every failure kept the (absent) previous configuration
   CHECK(a.configure(good) == fa::ApConfigError::Ok);
   CHECK(a.configured());
