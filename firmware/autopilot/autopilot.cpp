@@ -3,6 +3,14 @@
 
 #include "fixed/fixed_math.hpp"
 
+// Unroll a fixed-length loop where products are cheap (not on ARMv6-M).
+#if defined(__ARM_ARCH_6M__)
+#define FA_UNROLL(n)
+#else
+#define FA_PRAGMA(x) _Pragma(#x)
+#define FA_UNROLL(n) FA_PRAGMA(GCC unroll n)
+#endif
+
 namespace fa {
 
 namespace {
@@ -121,10 +129,17 @@ AutopilotOutput Autopilot::step(const AutopilotInput& in) noexcept {
   // 3-4. du = N y* - Kx x - Kxi xi (Q24 x Q20 = Q44), controls = trim + du. Plain
   // int64 sums: validate()'s gain bound keeps every partial sum below 2^63 (header), so
   // they equal the saturating sums they replaced (2026-12-18) bit for bit.
+  // The feedback terms are summed as Kx x + Kxi xi and subtracted once: on ARMv7E-M each
+  // product is then one SMLAL (an `acc -= a * b` is a SMULL, SUBS and SBC), and the 14
+  // of a control are unrolled there (three instructions each, no loop); ARMv6-M, whose
+  // product is a dozen instructions, keeps the loops (code size).
   for (std::size_t i = 0; i < kInputs; ++i) {
-    std::int64_t acc = smul(c.n[i][oV].raw, ys_v) + smul(c.n[i][oH].raw, ys_h);
-    for (std::size_t j = 0; j < kStates; ++j) acc -= smul(c.kx[i][j].raw, x[j]);
-    for (std::size_t j = 0; j < kOutputs; ++j) acc -= smul(c.kxi[i][j].raw, xi[j]);
+    std::int64_t fb = 0;
+    FA_UNROLL(10)
+    for (std::size_t j = 0; j < kStates; ++j) fb += smul(c.kx[i][j].raw, x[j]);
+    FA_UNROLL(4)
+    for (std::size_t j = 0; j < kOutputs; ++j) fb += smul(c.kxi[i][j].raw, xi[j]);
+    const std::int64_t acc = smul(c.n[i][oV].raw, ys_v) + smul(c.n[i][oH].raw, ys_h) - fb;
     if (i < 3) {
       const std::int64_t d = fx::add_sat64(c.surface_trim[i].raw, fx::shift_round64(acc, 15));  // Q44 -> Q29
       const std::int64_t lim = c.surface_max.raw;
