@@ -23,7 +23,7 @@
 // gains Q7.24 (+-128), the commands in 64 bits (v_cmd Q32, psi_cmd Q3.60), the
 // integrators in 64 bits with 32 fraction bits, narrowed to Q11.20 for the product.
 // Contract: no heap, no exceptions, no floating point, no division; errors are values.
-// Cost: 64 32x32 multiply-accumulates per step (docs/uav.md, "Fixed-point autopilot").
+// Cost: 64 32x32 multiply-accumulates per step (docs/performance.md, "Autopilot step").
 #pragma once
 
 #include <array>
