@@ -261,13 +261,10 @@ struct UavWorld::Impl {
   }
 };
 
-UavWorld::UavWorld(const UavFormationOptions& opt) : impl_(new Impl(opt)) {
+UavWorld::UavWorld(const UavFormationOptions& opt) : impl_(std::make_unique<Impl>(opt)) {
   Impl& m = *impl_;
   n_ = m.veh.size();
-  if (n_ == 0 || n_ > proto::max_vehicle) {
-    delete impl_;
-    throw std::invalid_argument("UavWorld: 1..63 aircraft");
-  }
+  if (n_ == 0 || n_ > proto::max_vehicle) throw std::invalid_argument("UavWorld: 1..63 aircraft");
   dt_ = 1.0 / opt.rate_hz;
   steps_ = std::lround(opt.duration * opt.rate_hz);
   m.trace_stride = opt.trace_every > 0 ? std::max(1L, std::lround(opt.trace_every * opt.rate_hz)) : 0;
@@ -286,7 +283,7 @@ UavWorld::UavWorld(const UavFormationOptions& opt) : impl_(new Impl(opt)) {
   m.observe(0);
 }
 
-UavWorld::~UavWorld() { delete impl_; }
+UavWorld::~UavWorld() = default;
 
 void UavWorld::sensor_frames(std::vector<hal::CanFrame>& out) const {
   const Impl& m = *impl_;
