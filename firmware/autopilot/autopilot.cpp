@@ -3,6 +3,14 @@
 
 #include "fixed/fixed_math.hpp"
 
+// Unroll a fixed-length loop where products are cheap (not on ARMv6-M).
+#if defined(__ARM_ARCH_6M__)
+#define FA_UNROLL(n)
+#else
+#define FA_PRAGMA(x) _Pragma(#x)
+#define FA_UNROLL(n) FA_PRAGMA(GCC unroll n)
+#endif
+
 namespace fa {
 
 namespace {
@@ -46,6 +54,16 @@ ApConfigError AutopilotConfig::validate() const noexcept {
   if (!(v_cmd_min < v_cmd_max)) return ApConfigError::BadLimits;
   for (const ApValue& x : xi_max) {
     if (x.raw < 0) return ApConfigError::BadIntegrator;
+  }
+  // The bound that makes step()'s plain 64-bit sums exact: per control, the sum of the
+  // |raw| gains it uses below 2^32, so |sum of products| < 2^31 * 2^32 = 2^63 for any
+  // int32 operands (every partial sum too).
+  const auto mag = [](ApGain g) { return static_cast<std::uint64_t>(g.raw < 0 ? -static_cast<std::int64_t>(g.raw) : g.raw); };
+  for (std::size_t i = 0; i < kInputs; ++i) {
+    std::uint64_t l1 = mag(n[i][oV]) + mag(n[i][oH]);
+    for (const ApGain& g : kx[i]) l1 += mag(g);
+    for (const ApGain& g : kxi[i]) l1 += mag(g);
+    if (l1 >= (std::uint64_t{1} << 32)) return ApConfigError::GainsTooLarge;
   }
   return ApConfigError::Ok;
 }
@@ -108,11 +126,20 @@ AutopilotOutput Autopilot::step(const AutopilotInput& in) noexcept {
   std::array<std::int32_t, kOutputs> xi{};
   for (std::size_t j = 0; j < kOutputs; ++j) xi[j] = fx::sat32(fx::shift_round64(xi_[j], 12));  // Q32 -> Q20
 
-  // 3-4. du = N y* - Kx x - Kxi xi (Q24 x Q20 = Q44), controls = trim + du
+  // 3-4. du = N y* - Kx x - Kxi xi (Q24 x Q20 = Q44), controls = trim + du. Plain
+  // int64 sums: validate()'s gain bound keeps every partial sum below 2^63 (header), so
+  // they equal the saturating sums they replaced (2026-12-18) bit for bit.
+  // The feedback terms are summed as Kx x + Kxi xi and subtracted once: on ARMv7E-M each
+  // product is then one SMLAL (an `acc -= a * b` is a SMULL, SUBS and SBC), and the 14
+  // of a control are unrolled there (three instructions each, no loop); ARMv6-M, whose
+  // product is a dozen instructions, keeps the loops (code size).
   for (std::size_t i = 0; i < kInputs; ++i) {
-    std::int64_t acc = fx::add_sat64(smul(c.n[i][oV].raw, ys_v), smul(c.n[i][oH].raw, ys_h));
-    for (std::size_t j = 0; j < kStates; ++j) acc = fx::sub_sat64(acc, smul(c.kx[i][j].raw, x[j]));
-    for (std::size_t j = 0; j < kOutputs; ++j) acc = fx::sub_sat64(acc, smul(c.kxi[i][j].raw, xi[j]));
+    std::int64_t fb = 0;
+    FA_UNROLL(10)
+    for (std::size_t j = 0; j < kStates; ++j) fb += smul(c.kx[i][j].raw, x[j]);
+    FA_UNROLL(4)
+    for (std::size_t j = 0; j < kOutputs; ++j) fb += smul(c.kxi[i][j].raw, xi[j]);
+    const std::int64_t acc = smul(c.n[i][oV].raw, ys_v) + smul(c.n[i][oH].raw, ys_h) - fb;
     if (i < 3) {
       const std::int64_t d = fx::add_sat64(c.surface_trim[i].raw, fx::shift_round64(acc, 15));  // Q44 -> Q29
       const std::int64_t lim = c.surface_max.raw;

@@ -4,6 +4,9 @@
 // host_sim/tools/plot_uav.py draws Figs. 8-13 from them (docs/uav.md).
 //   formation-uav [--scenario host_sim/scenarios/uav-formation.toml] [--out DIR] [--plant aerosonde|aerosonde-linear]
 //   formation-uav --scenario ... --monte-carlo N [--mc-seed S --mc-radius 50 --mc-speed 2 --mc-heading 5]
+//   formation-uav --scenario ... --over-can   the five firmware nodes with their autopilots on in-memory
+//                 CAN buses in lockstep (design::run_uav_lockstep): the multi-process demo's trace.csv
+//                 byte for byte (docs/uav.md, "Five firmware processes")
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -11,16 +14,16 @@
 #include <iostream>
 
 #include <algorithm>
-#include <random>
 
 #include "design/uav_formation.hpp"
+#include "design/uav_link.hpp"
 #include "scenario/scenario.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Five Aerosonde aircraft in formation: formation law + NZSP autopilot (firmware), one process"};
   std::string scen, out = "uav-out", plant;
   double duration = -1;
-  bool dbl = false;
+  bool dbl = false, over_can = false;
   int mc_runs = 0;
   unsigned long long mc_seed = 20261218;
   double mc_radius = 50, mc_speed = 2, mc_heading_deg = 5;
@@ -29,6 +32,7 @@ int main(int argc, char** argv) {
   app.add_option("--plant", plant, "override the scenario's plant")->check(CLI::IsMember({"aerosonde", "aerosonde-linear"}));
   app.add_option("--duration", duration, "override the duration (s)");
   app.add_flag("--double-autopilot", dbl, "fly the double-precision autopilot instead of the firmware one");
+  app.add_flag("--over-can", over_can, "fly the firmware nodes over in-memory CAN buses in lockstep, as the multi-process demo");
   app.add_option("--monte-carlo", mc_runs, "fly N runs with random initial spreads instead (writes mc.csv)");
   app.add_option("--mc-seed", mc_seed, "seed of the Monte Carlo spreads");
   app.add_option("--mc-radius", mc_radius, "position error: uniform in a disc of this radius (m) around each slot");
@@ -54,25 +58,16 @@ int main(int argc, char** argv) {
   o.double_autopilot = dbl;
   if (mc_runs > 0) {
     // Monte Carlo over initial spreads: the scenario's slots, gains and plant, each
-    // vehicle's start drawn afresh per run.
-    if (o.vehicles.empty()) o.vehicles = design::paper_uav_vehicles(100, o.trim_speed);
-    std::mt19937_64 rng(mc_seed);
-    std::uniform_real_distribution<double> u01(0, 1);
+    // vehicle's start drawn afresh per run, run k from seed mc_seed + k (design::uav_spread).
     std::filesystem::create_directories(out);
     std::ofstream f(std::filesystem::path(out) / "mc.csv");
     f << "run,converged,convergence_time_s,min_separation_m,altitude_band_m,max_bank_deg,saturated_steps\n";
     std::vector<double> tc, sep, alt;
     int failed = 0;
     for (int k = 0; k < mc_runs; ++k) {
-      design::UavFormationOptions ok = o;
-      ok.trace_every = 0;
-      for (auto& v : ok.vehicles) {
-        const double rr = mc_radius * std::sqrt(u01(rng)), a = 2 * 3.14159265358979323846 * u01(rng);
-        v.pos_error = {rr * std::cos(a), rr * std::sin(a)};
-        v.speed = o.trim_speed + mc_speed * (2 * u01(rng) - 1);
-        v.heading = mc_heading_deg * (2 * u01(rng) - 1) * 3.14159265358979323846 / 180.0;
-      }
-      const design::UavFormationResult r = design::run_uav_formation(ok);
+      const design::UavFormationOptions ok =
+          design::uav_spread(o, mc_seed + static_cast<unsigned long long>(k), {mc_radius, mc_speed, mc_heading_deg});
+      const design::UavFormationResult r = over_can ? design::run_uav_lockstep(ok) : design::run_uav_formation(ok);
       f << k << ',' << (r.converged() ? 1 : 0) << ',' << (r.converged() ? *r.convergence_time : -1) << ','
         << r.min_separation << ',' << r.alt_dev_max << ',' << r.max_bank * 57.29577951308232 << ','
         << r.surface_saturated_steps << '\n';
@@ -88,50 +83,17 @@ int main(int argc, char** argv) {
       std::printf("  %-22s min %.2f  median %.2f  mean %.2f  max %.2f %s\n", what, v.front(), v[v.size() / 2],
                   sum / static_cast<double>(v.size()), v.back(), unit);
     };
-    std::printf("%s Monte Carlo: %d runs (seed %llu, radius %.0f m, speed +-%.1f m/s, heading +-%.0f deg), %d not converged\n",
-                name.c_str(), mc_runs, mc_seed, mc_radius, mc_speed, mc_heading_deg, failed);
+    std::printf("%s Monte Carlo%s: %d runs (seeds %llu + run, radius %.0f m, speed +-%.1f m/s, heading +-%.0f deg), %d not converged\n",
+                name.c_str(), over_can ? " over CAN" : "", mc_runs, mc_seed, mc_radius, mc_speed, mc_heading_deg, failed);
     mm(tc, "convergence time", "s");
     mm(sep, "minimum separation", "m");
     mm(alt, "altitude band", "m");
     return failed == 0 ? 0 : 1;
   }
-  const design::UavFormationResult r = design::run_uav_formation(o);
-
-  std::filesystem::create_directories(out);
-  {
-    std::ofstream f(std::filesystem::path(out) / "trace.csv");
-    f << "t,vehicle,north,east,h,du,dv,dw,p,q,r,dphi,dtheta,dpsi,dh,phi,theta,psi,de,da,dr,dt,v_cmd,psi_cmd,v_dot,omega\n";
-    f.precision(9);
-    for (const auto& row : r.trace) {
-      f << row.t << ',' << row.vehicle + 1 << ',' << row.north << ',' << row.east << ',' << row.h;
-      for (double v : row.dx) f << ',' << v;
-      f << ',' << row.phi << ',' << row.theta << ',' << row.psi;
-      for (double v : row.controls) f << ',' << v;
-      f << ',' << row.v_cmd << ',' << row.psi_cmd << ',' << row.v_dot << ',' << row.omega << '\n';
-    }
-  }
-  {
-    std::ofstream f(std::filesystem::path(out) / "summary.json");
-    f.precision(6);
-    f << "{\n  \"scenario\": \"" << name << "\",\n  \"plant\": \""
-      << (o.plant == design::AircraftPlant::Nonlinear ? "aerosonde" : "aerosonde-linear") << "\",\n"
-      << "  \"autopilot\": \"" << (dbl ? "double" : "fixed") << "\",\n"
-      << "  \"duration_s\": " << o.duration << ",\n"
-      << "  \"converged\": " << (r.converged() ? "true" : "false") << ",\n"
-      << "  \"convergence_time_s\": " << (r.converged() ? std::to_string(*r.convergence_time) : std::string("null")) << ",\n"
-      << "  \"min_separation_m\": " << r.min_separation << ",\n"
-      << "  \"min_separation_time_s\": " << r.min_separation_time << ",\n"
-      << "  \"altitude_band_m\": " << r.alt_dev_max << ",\n"
-      << "  \"altitude_band_after_10s_m\": " << r.alt_dev_after_10s << ",\n"
-      << "  \"max_deflection_rad\": {\"elevator\": " << r.max_control_dev[0] << ", \"aileron\": " << r.max_control_dev[1]
-      << ", \"rudder\": " << r.max_control_dev[2] << ", \"throttle\": " << r.max_control_dev[3] << "},\n"
-      << "  \"max_bank_rad\": " << r.max_bank << ",\n"
-      << "  \"max_body_rate_rad_s\": " << r.max_rate << ",\n"
-      << "  \"accel_limited_steps\": " << r.accel_limited_steps << ",\n"
-      << "  \"omega_limited_steps\": " << r.omega_limited_steps << ",\n"
-      << "  \"control_saturated_steps\": " << r.surface_saturated_steps << ",\n"
-      << "  \"final_worst_relative_error\": " << r.final_worst_relative_error << "\n}\n";
-  }
+  const design::UavFormationResult r = over_can ? design::run_uav_lockstep(o) : design::run_uav_formation(o);
+  design::write_uav_outputs(out, name, o, r,
+                            over_can ? "fixed (5 firmware nodes over in-memory CAN, lockstep)" : (dbl ? "double" : "fixed"),
+                            !over_can);
   std::printf("%s: converged %s at %.1f s, min separation %.1f m at %.1f s, altitude band +-%.3f m (+-%.3f m after 10 s), "
               "max |de| %.3f |da| %.3f |dr| %.3f |dt| %.3f, bank %.1f deg\n",
               name.c_str(), r.converged() ? "yes" : "NO", r.converged() ? *r.convergence_time : -1.0, r.min_separation,
