@@ -18,10 +18,7 @@ TransformResult FlatnessTransform::step(fx::Accel u, fx::Accel w, fx::Vel vx, fx
 }
 
 void FlatnessTransform::effective_input(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept {
-  const fx::Accel a_lat = fx::mul<16>(r.v, r.omega);  // v * omega
-  const std::int64_t c = r.c.raw, s = r.s.raw;
-  u = fx::Accel::from_raw(fx::sat32(fx::shift_round64(c * r.v_dot.raw - s * a_lat.raw, 30)));
-  w = fx::Accel::from_raw(fx::sat32(fx::shift_round64(s * r.v_dot.raw + c * a_lat.raw, 30)));
+  effective_input_inline(r, u, w);
 }
 
 }  // namespace fc

@@ -92,7 +92,10 @@ class FlatnessTransform {
   /// The flat-space input actually applied by a result (inverse transform):
   /// u = c v_dot - s v omega, w = s v_dot + c v omega. Used to feed the observer the
   /// input that the limits let through.
+  /// Cost: 5 32x32-bit multiplies (no 64x64 product: on ARMv6-M no library call).
   static void effective_input(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept;
+  /// effective_input(), inline (control/flatness_inline.hpp).
+  static void effective_input_inline(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept;
 
   [[nodiscard]] constexpr const TransformConfig& config() const noexcept { return cfg_; }
 

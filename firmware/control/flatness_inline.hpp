@@ -42,12 +42,35 @@ consteval std::array<std::uint16_t, 96> rsqrt_table() {
 }
 inline constexpr std::array<std::uint16_t, 96> kRsqrtTable = rsqrt_table();
 
+/// u^2 exact for every u < 2^32: three 16x16-bit multiplies on ARMv6-M (uh^2 2^32 +
+/// uh ul 2^17 + ul^2; uh ul < 2^32, so the middle term fits 49 bits) instead of
+/// umul32_split's four; UMULL elsewhere. Tested against u * u (TransformSteps.Square).
+[[nodiscard]] constexpr FX_INLINE std::uint64_t usq32_split(std::uint32_t u) noexcept {
+  const std::uint32_t uh = u >> 16, ul = u & 0xFFFFu;
+  return (static_cast<std::uint64_t>(uh * uh) << 32) + (static_cast<std::uint64_t>(uh * ul) << 17) + ul * ul;
+}
+[[nodiscard]] constexpr FX_INLINE std::uint64_t usq32(std::uint32_t u) noexcept {
+#if defined(__ARM_ARCH_6M__)
+  return usq32_split(u);
+#else
+  return static_cast<std::uint64_t>(u) * u;
+#endif
+}
+/// a^2 for a signed a (= |a|^2; < 2^62 + 1).
+[[nodiscard]] constexpr FX_INLINE std::uint64_t sq32(std::int32_t a) noexcept {
+#if defined(__ARM_ARCH_6M__)
+  return usq32_split(fx::detail::magnitude(a));
+#else
+  return static_cast<std::uint64_t>(static_cast<std::int64_t>(a) * a);
+#endif
+}
+
 /// y (3 - m y^2) / 2 in Q30, m in Q32 ([2^30, 2^32)), y in Q30 ((2^30, 2^31)): three
 /// 32x32 -> 64-bit unsigned products (UMULL), every intermediate in 32 bits:
 /// y^2 < 2^62 so y^2 / 2^30 < 2^32; m y^2 ~ 2^30; 3 - m y^2 < 3 (Q30 < 2^32).
 constexpr FX_INLINE std::uint32_t newton(std::uint32_t m, std::uint32_t y) noexcept {
   using fx::detail::umul32;  // UMULL, or four 16x16 multiplies on ARMv6-M
-  const auto y2 = static_cast<std::uint32_t>(umul32(y, y) >> 30);   // Q30
+  const auto y2 = static_cast<std::uint32_t>(usq32(y) >> 30);       // Q30
   const auto e = static_cast<std::uint32_t>(umul32(m, y2) >> 32);   // m y^2, Q30
   const std::uint32_t f = (std::uint32_t{3} << 30) - e;            // 3 - m y^2, Q30
   const std::uint64_t p = umul32(y, f);                             // Q60
@@ -57,20 +80,64 @@ constexpr FX_INLINE std::uint32_t newton(std::uint32_t m, std::uint32_t y) noexc
   return hi >= 0x40000000u ? 0x7FFFFFFFu : (hi << 1) | (lo >> 31);
 }
 
-FX_INLINE inline int clz64(std::uint64_t x) noexcept {
-  const auto hi = static_cast<std::uint32_t>(x >> 32);
-  if (hi != 0) return __builtin_clz(hi);
-  return 32 + __builtin_clz(static_cast<std::uint32_t>(x));
+/// newton(m, t << 15) for the table's start value t (t < 2^16), the same value with the
+/// 16-bit factor used as such: y^2 / 2^30 = t^2 exactly (one 16x16-bit multiply), and
+/// y f / 2^31 = floor(t f / 2^16) = t fh + floor(t fl / 2^16) (f = fh 2^16 + fl: two
+/// 16x16-bit multiplies, no 64-bit product), saturated at 2^31 - 1 where newton's
+/// quotient is (hi >= 2^30 there is t f >= 2^47 here). Tested against newton() for every
+/// table entry over its interval (tests/unit/control "Rsqrt.FirstNewtonStepEqualsGeneric").
+constexpr FX_INLINE std::uint32_t newton_t16(std::uint32_t m, std::uint32_t t) noexcept {
+  using fx::detail::umul32;
+  const std::uint32_t y2 = t * t;                                    // Q30 of y^2: < 2^32
+  const auto e = static_cast<std::uint32_t>(umul32(m, y2) >> 32);   // m y^2, Q30
+  const std::uint32_t f = (std::uint32_t{3} << 30) - e;            // 3 - m y^2, Q30
+  const std::uint64_t q = static_cast<std::uint64_t>(t * (f >> 16)) + ((t * (f & 0xFFFFu)) >> 16);  // y f / 2^31
+  return q >= 0x80000000u ? 0x7FFFFFFFu : static_cast<std::uint32_t>(q);
+}
+
+/// The top word of X 2^sh and sh, for the even sh that puts X 2^sh in [2^62, 2^64)
+/// (X > 0): sh = clz64(X) & ~1, m = (X << sh) >> 32. ARMv6-M has neither CLZ (GCC calls
+/// __clzsi2) nor a 64-bit shift (a call of __aeabi_llsl): there the words are normalised
+/// in four steps of 16, 8, 4 and 2 bits. The same (m, sh) either way (tests/unit/control
+/// "TransformSteps.NormaliseEvenEqualsShift"; golden vectors host = target).
+struct Normalised {
+  std::uint32_t m;
+  int sh;
+};
+/// With CLZ (ARMv7-M, host): GCC's inline 64-bit shift is as short as the word form.
+FX_INLINE inline Normalised normalise_even_clz(std::uint64_t X) noexcept {
+  const auto hi = static_cast<std::uint32_t>(X >> 32);
+  const int sh = (hi != 0 ? __builtin_clz(hi) : 32 + __builtin_clz(static_cast<std::uint32_t>(X))) & ~1;
+  return Normalised{static_cast<std::uint32_t>((X << sh) >> 32), sh};
+}
+/// Without CLZ (ARMv6-M): four steps of 16, 8, 4 and 2 bits.
+FX_INLINE inline Normalised normalise_even_steps(std::uint64_t X) noexcept {
+  auto hi = static_cast<std::uint32_t>(X >> 32), lo = static_cast<std::uint32_t>(X);
+  int sh = 0;
+  if (hi == 0) { hi = lo; lo = 0; sh = 32; }
+  if (hi < (1u << 16)) { hi = (hi << 16) | (lo >> 16); lo <<= 16; sh += 16; }
+  if (hi < (1u << 24)) { hi = (hi << 8) | (lo >> 24); lo <<= 8; sh += 8; }
+  if (hi < (1u << 28)) { hi = (hi << 4) | (lo >> 28); lo <<= 4; sh += 4; }
+  if (hi < (1u << 30)) { hi = (hi << 2) | (lo >> 30); sh += 2; }
+  return Normalised{hi, sh};
+}
+FX_INLINE inline Normalised normalise_even(std::uint64_t X) noexcept {
+#if defined(__ARM_ARCH_6M__)
+  return normalise_even_steps(X);
+#else
+  return normalise_even_clz(X);
+#endif
 }
 
 /// rsqrt_norm's body, inlined into the transform (the out-of-line rsqrt_norm is the
 /// tested entry point; both are this function).
 FX_INLINE inline RsqrtNorm rsqrt_norm_inline(std::uint64_t X) noexcept {
   if (X == 0) X = 1;
-  const int sh = clz64(X) & ~1;                                      // even: X 2^sh in [2^62, 2^64)
-  const auto m = static_cast<std::uint32_t>((X << sh) >> 32);       // Q32 of m' in [1/4, 1)
-  std::uint32_t y = std::uint32_t{kRsqrtTable[(m >> 25) - 32u]} << 15;  // Q30
-  y = newton(m, y);
+  const Normalised n = normalise_even(X);                            // X 2^sh in [2^62, 2^64)
+  const std::uint32_t m = n.m;                                       // Q32 of m' in [1/4, 1)
+  const int sh = n.sh;
+  // Q30 start y = t 2^15 from the Q15 table (the first step keeps t as 16 bits)
+  std::uint32_t y = newton_t16(m, kRsqrtTable[(m >> 25) - 32u]);
   y = newton(m, y);
   // 1/sqrt(X / 2^32) = 1/sqrt(m' 2^(32 - sh)) = y 2^(sh/2 - 16)
   return RsqrtNorm{y, sh / 2};
@@ -90,9 +157,16 @@ FX_INLINE inline TransformResult FlatnessTransform::step_inline(fx::Accel u, fx:
   using flat_detail::round31_fits;
   using detail::mul32x32;
   using detail::rshift_round;
-  const std::uint64_t X = static_cast<std::uint64_t>(mul32x32(vx.raw, vx.raw)) +
-                          static_cast<std::uint64_t>(mul32x32(vy.raw, vy.raw));  // Q32, < 2^63
+  const std::uint64_t X = flat_detail::sq32(vx.raw) + flat_detail::sq32(vy.raw);  // Q32, <= 2^63
+#if defined(__ARM_ARCH_6M__)
+  // v_min^2 on ARMv6-M: one 32-bit MULS below 1 unit/s (|raw| < 2^16, the shipped
+  // scenarios' 0.05) instead of four, the split product above; the same value either way
+  // (and for any raw). On ARMv7-M one SMULL is cheaper than the test (+6 measured).
+  const std::uint32_t vmin_raw = fx::detail::magnitude(cfg_.v_min.raw);
+  const std::uint64_t vmin2 = vmin_raw < 0x10000u ? std::uint64_t{vmin_raw * vmin_raw} : fx::detail::umul32(vmin_raw, vmin_raw);
+#else
   const auto vmin2 = static_cast<std::uint64_t>(mul32x32(cfg_.v_min.raw, cfg_.v_min.raw));
+#endif
   const bool moving = X >= vmin2 && X > 0;
   const RsqrtNorm inv = rsqrt_norm_inline(moving ? X : vmin2);  // the low-speed rule divides by v_min
   const auto y = static_cast<std::int32_t>(inv.y);             // < 2^31
@@ -154,6 +228,18 @@ FX_INLINE inline TransformResult FlatnessTransform::step_inline(fx::Accel u, fx:
   if (om.raw > cfg_.omega_max.raw) { om = cfg_.omega_max; flags = static_cast<std::uint8_t>(flags | kOmegaLimited); }
   if (om.raw < -cfg_.omega_max.raw) { om = -cfg_.omega_max; flags = static_cast<std::uint8_t>(flags | kOmegaLimited); }
   return TransformResult{vdot, om, c_, s_, v, flags};  // every field given: no memset first
+}
+
+FX_INLINE inline void FlatnessTransform::effective_input_inline(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept {
+  using detail::mul32x32;
+  using detail::rshift_round_any;
+  // The same values as fx::mul<16>(v, omega) and fx::shift_round64(..., 30) on the
+  // 64-bit sums (rshift_round_any is exact for every int64, as shift_round64 is), with
+  // every product one 32x32 -> 64-bit multiply: |c v_dot -+ s a_lat| <= 2 * 2^62 < 2^63
+  // for any int32 fields, so neither sum overflows.
+  const fx::Accel a_lat = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.v.raw, r.omega.raw), 24)));  // v * omega
+  u = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.c.raw, r.v_dot.raw) - mul32x32(r.s.raw, a_lat.raw), 30)));
+  w = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.s.raw, r.v_dot.raw) + mul32x32(r.c.raw, a_lat.raw), 30)));
 }
 
 }  // namespace fc

@@ -100,7 +100,15 @@ ControllerOutput VehicleController::step_as(const ControllerInput& in) noexcept 
 
   if constexpr (RS == RateSource::Luenberger) {
     fx::Accel ue = x.cmd, we = y.cmd;
-    if ((tr.flags & (kAccelLimited | kOmegaLimited)) != 0) FlatnessTransform::effective_input(tr, ue, we);
+    if ((tr.flags & (kAccelLimited | kOmegaLimited)) != 0) {
+      // Inline on ARMv6-M (the call's spills cost more than its body there: 24 per
+      // period); a call on ARMv7-M, where inlining it spills more of the period (+20).
+#if defined(__ARM_ARCH_6M__)
+      FlatnessTransform::effective_input_inline(tr, ue, we);
+#else
+      FlatnessTransform::effective_input(tr, ue, we);
+#endif
+    }
     obs_[0].update(obs_coef_, x.self.p, ue - in.slot.axis[0].a, x.self.v);  // self.v is this period's rate()
     obs_[1].update(obs_coef_, y.self.p, we - in.slot.axis[1].a, y.self.v);
   }
