@@ -50,7 +50,10 @@ inline constexpr std::array<std::uint16_t, 96> kRsqrtTable = rsqrt_table();
   return (static_cast<std::uint64_t>(uh * uh) << 32) + (static_cast<std::uint64_t>(uh * ul) << 17) + ul * ul;
 }
 [[nodiscard]] constexpr FX_INLINE std::uint64_t usq32(std::uint32_t u) noexcept {
-#if defined(__ARM_ARCH_6M__)
+#if defined(FX_HAVE_ARMV6M_MUL)
+  if (std::is_constant_evaluated()) return usq32_split(u);
+  return fx::detail::usq_v6m(u);
+#elif defined(__ARM_ARCH_6M__)
   return usq32_split(u);
 #else
   return static_cast<std::uint64_t>(u) * u;
@@ -59,7 +62,7 @@ inline constexpr std::array<std::uint16_t, 96> kRsqrtTable = rsqrt_table();
 /// a^2 for a signed a (= |a|^2; < 2^62 + 1).
 [[nodiscard]] constexpr FX_INLINE std::uint64_t sq32(std::int32_t a) noexcept {
 #if defined(__ARM_ARCH_6M__)
-  return usq32_split(fx::detail::magnitude(a));
+  return usq32(fx::detail::magnitude(a));
 #else
   return static_cast<std::uint64_t>(static_cast<std::int64_t>(a) * a);
 #endif

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
+#include "fixed/armv6m_mul.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fc {
@@ -61,7 +63,10 @@ namespace detail {
          static_cast<std::int64_t>(static_cast<std::uint64_t>(mid) << 16) + static_cast<std::int64_t>(low);
 }
 [[nodiscard]] constexpr FX_INLINE std::int64_t mul32x32(std::int32_t a, std::int32_t b) noexcept {
-#if defined(__ARM_ARCH_6M__)
+#if defined(FX_HAVE_ARMV6M_MUL)
+  if (std::is_constant_evaluated()) return mul32x32_split(a, b);
+  return fx::detail::smull_v6m(a, b);  // the same product in 17 instructions (fixed/armv6m_mul.hpp)
+#elif defined(__ARM_ARCH_6M__)
   return mul32x32_split(a, b);
 #else
   return static_cast<std::int64_t>(a) * b;

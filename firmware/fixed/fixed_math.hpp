@@ -17,7 +17,9 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
+#include "fixed/armv6m_mul.hpp"
 #include "fixed/fixed.hpp"
 
 namespace fx {
@@ -55,7 +57,10 @@ namespace detail {
   return r;
 }
 [[nodiscard]] constexpr FX_INLINE std::uint64_t umul32(std::uint32_t a, std::uint32_t b) noexcept {
-#if defined(__ARM_ARCH_6M__)
+#if defined(FX_HAVE_ARMV6M_MUL)
+  if (std::is_constant_evaluated()) return umul32_split(a, b);
+  return umull_v6m(a, b);  // the same product in 17 instructions (fixed/armv6m_mul.hpp)
+#elif defined(__ARM_ARCH_6M__)
   return umul32_split(a, b);
 #else
   return static_cast<std::uint64_t>(a) * b;

@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "control/flatness.hpp"
+#include "control/flatness_inline.hpp"
 #include "control/formats.hpp"
 #include "control/leader_follower.hpp"
 #include "control/luenberger.hpp"
@@ -195,6 +196,15 @@ namespace golden {
 
 // clang-format off
 inline constexpr PureOp kControlPure[] = {
+    // widening products of the hot path (inline assembly on ARMv6-M, fixed/armv6m_mul.hpp)
+    pure<+[](std::int32_t a, std::int32_t b) noexcept { return fc::detail::mul32x32(a, b); }, Dom::kAny, Dom::kAny>("mul32x32"),
+    pure<+[](std::int32_t a, std::int32_t b) noexcept { return fc::detail::mul32x32(a, b); }, Dom::kMag, Dom::kMag>("mul32x32 mag"),
+    pure<+[](std::uint32_t a, std::uint32_t b) noexcept { return static_cast<std::int64_t>(fx::detail::umul32(a, b)); },
+         Dom::kAny, Dom::kAny>("umul32"),
+    pure<+[](std::uint32_t a, std::uint32_t b) noexcept { return static_cast<std::int64_t>(fx::detail::umul32(a, b)); },
+         Dom::kPos, Dom::kPos>("umul32 mag"),
+    pure<+[](std::uint32_t u) noexcept { return static_cast<std::int64_t>(fc::flat_detail::usq32(u)); }, Dom::kAny>("usq32"),
+    pure<+[](std::int32_t a) noexcept { return static_cast<std::int64_t>(fc::flat_detail::sq32(a)); }, Dom::kMag>("sq32"),
     pure<+[](fx::Accel a_r, fc::AxisDev self, fc::AxisDev lead, fc::LfGains g) noexcept {
            // gains within the law's contract (|g| <= 2^12, LfCoef::valid): scaled down by 4
            for (fx::Gain* k : {&g.kp, &g.kv, &g.cp, &g.cv}) k->raw /= 4;
