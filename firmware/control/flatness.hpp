@@ -19,7 +19,8 @@
 // c, s in Q1.30; v_dot rounded once from a 64-bit sum; omega = (c w - s u) / v from the
 // lateral acceleration narrowed to Q7.24 (saturating at +-128 units/s^2: larger values
 // take an exact 64x32-bit path) times 1/v, rounded once.
-// Cost: ~60 instructions on Cortex-M4F plus ~10 multiplies.
+// Cost (measured, target.step_bench "FlatnessTransform::step alone"): 177 instructions
+// on Cortex-M4F, 558 on Cortex-M0+; 16 widening products (15 on ARMv6-M for v_min < 1).
 #pragma once
 
 #include <cstdint>
@@ -66,7 +67,10 @@ struct InvSqrt {
 ///   1 / sqrt(X / 2^32) = (y / 2^30) * 2^(half - 16)      for 0 < X < 2^64,
 /// y in [2^30, 2^31) (i.e. [1, 2)), half in [0, 31]. Relative error <= 2^-25 (tests:
 /// every table interval and 10^7 random X). X == 0 is treated as 1.
-/// Cost: clz, one table read, two Newton steps (6 32x32-bit multiplies).
+/// Cost: clz (on ARMv6-M four compare-and-shift steps), one table read, two Newton
+/// steps (4 32x32-bit and 3 16x16-bit multiplies: the first step keeps the table value
+/// as 16 bits). Measured inside the transform: FlatnessTransform::step 177 instructions
+/// on Cortex-M4F, 558 on Cortex-M0+ (docs/performance.md).
 struct RsqrtNorm {
   std::uint32_t y{0};
   std::int32_t half{0};

@@ -52,7 +52,10 @@ namespace detail {
 /// multiply) GCC would call the generic 64x64 __aeabi_lmul (~45 instructions); there
 /// the product is formed from four 16x16 multiplies inline (a = ah 2^16 + al with ah
 /// signed, al unsigned: ah bh 2^32 + (ah bl + al bh) 2^16 + al bl, every partial
-/// product within 32 bits). Exact either way; tested against the plain product.
+/// product within 32 bits), as the 17-instruction assembly sequence of
+/// fixed/armv6m_mul.hpp (the C form below stays for constant evaluation and the host
+/// test). Exact either way; tested against the plain product (host: the split form;
+/// target: golden op "mul32x32").
 [[nodiscard]] constexpr FX_INLINE std::int64_t mul32x32_split(std::int32_t a, std::int32_t b) noexcept {
   const std::int32_t ah = a >> 16, bh = b >> 16;
   const auto al = static_cast<std::int32_t>(static_cast<std::uint32_t>(a) & 0xFFFFu);
