@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "control/flatness.hpp"
 #include "control/wide_int.hpp"
@@ -236,13 +237,18 @@ FX_INLINE inline TransformResult FlatnessTransform::step_inline(fx::Accel u, fx:
 FX_INLINE inline void FlatnessTransform::effective_input_inline(const TransformResult& r, fx::Accel& u, fx::Accel& w) noexcept {
   using detail::mul32x32;
   using detail::rshift_round_any;
-  // The same values as fx::mul<16>(v, omega) and fx::shift_round64(..., 30) on the
-  // 64-bit sums (rshift_round_any is exact for every int64, as shift_round64 is), with
-  // every product one 32x32 -> 64-bit multiply: |c v_dot -+ s a_lat| <= 2 * 2^62 < 2^63
-  // for any int32 fields, so neither sum overflows.
+  // The exact values round((c v_dot -+ s a_lat) / 2^30) saturated, as fx::mul<16>(v,
+  // omega) and fx::shift_round64(..., 30) give them (rshift_round_any is exact for every
+  // int64, as shift_round64 is), with every product one 32x32 -> 64-bit multiply. Each
+  // product is in [-2^62 + 2^31, 2^62] for int32 fields, so c v_dot - s a_lat cannot
+  // overflow int64; s v_dot + c a_lat reaches 2^63 only when all four are INT32_MIN
+  // (never for a transform result: |c|, |s| < 2^31), which saturates w to the maximum.
   const fx::Accel a_lat = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.v.raw, r.omega.raw), 24)));  // v * omega
   u = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.c.raw, r.v_dot.raw) - mul32x32(r.s.raw, a_lat.raw), 30)));
-  w = fx::Accel::from_raw(fx::sat32(rshift_round_any(mul32x32(r.s.raw, r.v_dot.raw) + mul32x32(r.c.raw, a_lat.raw), 30)));
+  std::int64_t sw = 0;
+  w = __builtin_add_overflow(mul32x32(r.s.raw, r.v_dot.raw), mul32x32(r.c.raw, a_lat.raw), &sw)
+          ? fx::Accel::from_raw(std::numeric_limits<std::int32_t>::max())
+          : fx::Accel::from_raw(fx::sat32(rshift_round_any(sw, 30)));
 }
 
 }  // namespace fc

@@ -20,13 +20,22 @@ using fc::flat_detail::kRsqrtTable;
 using fc::flat_detail::newton;
 using fc::flat_detail::newton_t16;
 
-/// The effective input as flatness.cpp computed it before (int64 products, the generic
-/// fx::mul and fx::shift_round64): the reference the inline form must equal.
+/// The effective input as flatness.cpp computed it before (the generic fx::mul, round
+/// half up and saturation), with the sums exact in 128 bits (the old int64 sum
+/// overflowed at s = v_dot = c = a_lat = INT32_MIN, which UBSan found): the reference the
+/// inline form must equal.
+__extension__ typedef __int128 Int128;
 void effective_input_reference(const fc::TransformResult& r, fx::Accel& u, fx::Accel& w) {
   const fx::Accel a_lat = fx::mul<16>(r.v, r.omega);
-  const std::int64_t c = r.c.raw, s = r.s.raw;
-  u = fx::Accel::from_raw(fx::sat32(fx::shift_round64(c * r.v_dot.raw - s * a_lat.raw, 30)));
-  w = fx::Accel::from_raw(fx::sat32(fx::shift_round64(s * r.v_dot.raw + c * a_lat.raw, 30)));
+  const Int128 c = r.c.raw, s = r.s.raw;
+  auto round_sat = [](Int128 v) {
+    const Int128 q = (v + (Int128{1} << 29)) >> 30;  // floor(v / 2^30 + 1/2)
+    return fx::Accel::from_raw(q > std::numeric_limits<std::int32_t>::max()   ? std::numeric_limits<std::int32_t>::max()
+                               : q < std::numeric_limits<std::int32_t>::min() ? std::numeric_limits<std::int32_t>::min()
+                                                                             : static_cast<std::int32_t>(q));
+  };
+  u = round_sat(c * r.v_dot.raw - s * a_lat.raw);
+  w = round_sat(s * r.v_dot.raw + c * a_lat.raw);
 }
 
 void check_effective_input(std::int32_t vdot, std::int32_t om, std::int32_t c, std::int32_t s, std::int32_t v,
