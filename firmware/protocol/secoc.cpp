@@ -1,0 +1,91 @@
+// SipHash-2-4 and the AUTH frame (secoc.hpp, docs/security.md).
+#include "protocol/secoc.hpp"
+
+namespace secoc {
+namespace {
+
+constexpr std::uint64_t rotl(std::uint64_t x, unsigned b) noexcept { return (x << b) | (x >> (64u - b)); }
+
+constexpr std::uint64_t load64(const std::uint8_t* p) noexcept {
+  std::uint64_t v = 0;
+  for (unsigned i = 0; i < 8; ++i) v |= std::uint64_t{p[i]} << (8u * i);
+  return v;
+}
+
+struct State {
+  std::uint64_t v0, v1, v2, v3;
+  void round() noexcept {
+    v0 += v1;
+    v1 = rotl(v1, 13);
+    v1 ^= v0;
+    v0 = rotl(v0, 32);
+    v2 += v3;
+    v3 = rotl(v3, 16);
+    v3 ^= v2;
+    v0 += v3;
+    v3 = rotl(v3, 21);
+    v3 ^= v0;
+    v2 += v1;
+    v1 = rotl(v1, 17);
+    v1 ^= v2;
+    v2 = rotl(v2, 32);
+  }
+  void compress(std::uint64_t m) noexcept {
+    v3 ^= m;
+    round();
+    round();
+    v0 ^= m;
+  }
+};
+
+}  // namespace
+
+std::uint64_t siphash24(const Key& key, const std::uint8_t* msg, std::size_t len) noexcept {
+  const std::uint64_t k0 = load64(key.data());
+  const std::uint64_t k1 = load64(key.data() + 8);
+  State s{k0 ^ 0x736f6d6570736575ull, k1 ^ 0x646f72616e646f6dull, k0 ^ 0x6c7967656e657261ull,
+          k1 ^ 0x7465646279746573ull};
+  const std::size_t full = len & ~std::size_t{7};
+  for (std::size_t i = 0; i < full; i += 8) s.compress(load64(msg + i));
+  std::uint64_t b = std::uint64_t{static_cast<std::uint8_t>(len)} << 56;
+  for (std::size_t i = full; i < len; ++i) b |= std::uint64_t{msg[i]} << (8u * (i - full));
+  s.compress(b);
+  s.v2 ^= 0xFFu;
+  s.round();
+  s.round();
+  s.round();
+  s.round();
+  return s.v0 ^ s.v1 ^ s.v2 ^ s.v3;
+}
+
+std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32_t tick) noexcept {
+  std::uint8_t m[15];
+  for (unsigned i = 0; i < 8; ++i) m[i] = i < f.len ? f.data[i] : std::uint8_t{0};
+  for (unsigned i = 0; i < 4; ++i) m[8 + i] = static_cast<std::uint8_t>(tick >> (8u * i));
+  m[12] = static_cast<std::uint8_t>(f.id);
+  m[13] = static_cast<std::uint8_t>(f.id >> 8);
+  m[14] = a.session;
+  return static_cast<std::uint32_t>(siphash24(a.key, m, sizeof m));
+}
+
+void pack_auth(hal::CanFrame& out, const AuthConfig& a, std::uint8_t v, const hal::CanFrame& data,
+               std::uint32_t tick) noexcept {
+  const std::uint32_t mac = frame_mac(a, data, tick);
+  out.id = auth_id(v);
+  out.len = auth_length;
+  out.extended = false;
+  out.remote = false;
+  out.data[0] = static_cast<std::uint8_t>(tick & 0x0Fu);
+  for (unsigned i = 0; i < 4; ++i) out.data[1 + i] = static_cast<std::uint8_t>(mac >> (8u * i));
+  out.data[5] = out.data[6] = out.data[7] = 0;
+}
+
+bool unpack_auth(const hal::CanFrame& f, AuthFields& out) noexcept {
+  if (f.remote || f.extended || f.len != auth_length || (f.data[0] & 0xF0u) != 0) return false;
+  out.seq = static_cast<std::uint8_t>(f.data[0] & 0x0Fu);
+  out.mac = std::uint32_t{f.data[1]} | std::uint32_t{f.data[2]} << 8 | std::uint32_t{f.data[3]} << 16 |
+            std::uint32_t{f.data[4]} << 24;
+  return true;
+}
+
+}  // namespace secoc

@@ -1,0 +1,118 @@
+// Authenticated formation frames after AUTOSAR SecOC (docs/security.md).
+//
+// A vehicle's STATE_DEV (8 bytes, full) is followed by an AUTH frame of the same vehicle
+// (classical CAN, id 0x280 + v, 5 bytes) that carries a 32-bit truncated MAC over
+//     data (8 bytes) | freshness = the sample's full 32-bit SYNC tick (4, LE) |
+//     identifier (2, LE) | session (1)                                    = 15 bytes
+// under a 128-bit pre-shared key. The MAC is SipHash-2-4 (Aumasson, Bernstein 2012: a PRF
+// for short inputs with a 128-bit key and 32/64-bit arithmetic only) truncated to its
+// low 32 bits. The freshness value is never sent in full: the frame's 4-bit seq is the
+// tick's low bits, and the receiver takes the high bits from its own SYNC tick (a
+// receiver that missed SYNCs resynchronises from the next SYNC, which carries the whole
+// tick). `session` is a per-mission trip counter from the static configuration, so a log
+// captured in an earlier mission (same ticks) does not verify either.
+//
+// AUTH frame layout (little-endian, docs/protocol.md):
+//     bits 0-3   seq      low 4 bits of the authenticated sample's tick (= its STATE_DEV seq)
+//     bits 4-7   reserved 0
+//     bits 8-39  mac      low 32 bits of SipHash-2-4(key, message above)
+//
+// Contract: no heap, no exceptions, no floating point, no division; all functions are
+// total (every input is legal) and run in time independent of the key and of the MAC
+// values compared (verify() compares in constant time). Cost: one SipHash of 15 bytes
+// = 2 compression + 4 finalisation SipRounds (measured per period in the target step
+// benchmark, docs/performance.md).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "hal/can_frame.hpp"
+
+namespace secoc {
+
+/// 128-bit pre-shared key, as the 16 bytes of its hex form (k0 = bytes 0..7 LE).
+using Key = std::array<std::uint8_t, 16>;
+
+/// SipHash-2-4 of `len` bytes (the reference algorithm, 64-bit output). Any len.
+[[nodiscard]] std::uint64_t siphash24(const Key& key, const std::uint8_t* msg, std::size_t len) noexcept;
+
+/// Function code of the AUTH frame (the first reserved code after STATUS: 0x280 + v).
+inline constexpr std::uint8_t auth_function_code = 10;
+inline constexpr std::uint8_t auth_length = 5;
+inline constexpr std::uint32_t auth_base_id = std::uint32_t{auth_function_code} << 6;  // 0x280
+
+/// The AUTH frame identifier of vehicle `v` (1..63; other values are not checked here:
+/// the node numbers come from a validated configuration).
+[[nodiscard]] constexpr std::uint32_t auth_id(std::uint8_t v) noexcept { return auth_base_id | (v & 0x3Fu); }
+/// Whether `f` is an AUTH frame identifier of some vehicle 1..63 (any length: the
+/// length and reserved bits are checked by unpack_auth).
+[[nodiscard]] constexpr bool is_auth_id(const hal::CanFrame& f) noexcept {
+  return !f.extended && (f.id & ~0x3Fu) == auth_base_id && (f.id & 0x3Fu) != 0;
+}
+[[nodiscard]] constexpr std::uint8_t auth_node(const hal::CanFrame& f) noexcept {
+  return static_cast<std::uint8_t>(f.id & 0x3Fu);
+}
+
+/// Static authentication settings of a node (part of fnode::NodeConfig; never on the bus).
+struct AuthConfig {
+  bool enabled{false};   ///< send AUTH after STATE_DEV and accept only verified STATE_DEV
+  std::uint8_t session{0};  ///< trip counter of the mission (provisioned with the key)
+  Key key{};             ///< the formation's pre-shared key
+};
+
+/// 32-bit truncated MAC of a frame's data (first 8 bytes, zero beyond its length)
+/// with freshness `tick` and the frame's identifier.
+[[nodiscard]] std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32_t tick) noexcept;
+
+/// Builds the AUTH frame for `data` (a STATE_DEV of vehicle `v` for sample tick `tick`).
+void pack_auth(hal::CanFrame& out, const AuthConfig& a, std::uint8_t v, const hal::CanFrame& data,
+               std::uint32_t tick) noexcept;
+
+struct AuthFields {
+  std::uint8_t seq{0};
+  std::uint32_t mac{0};
+};
+
+/// Checks the AUTH frame's length (5), data frame and reserved bits; false leaves `out`
+/// untouched.
+[[nodiscard]] bool unpack_auth(const hal::CanFrame& f, AuthFields& out) noexcept;
+
+/// Constant-time equality of two 32-bit MACs (no early exit, no data-dependent branch).
+[[nodiscard]] constexpr bool mac_equal(std::uint32_t a, std::uint32_t b) noexcept {
+  std::uint32_t d = a ^ b;
+  d |= d >> 16;
+  d |= d >> 8;
+  d |= d >> 4;
+  d |= d >> 2;
+  d |= d >> 1;
+  return (d & 1u) == 0u;
+}
+
+/// Whether `mac` authenticates `data` at freshness `tick`.
+[[nodiscard]] inline bool verify(const AuthConfig& a, const hal::CanFrame& data, std::uint32_t tick,
+                                 std::uint32_t mac) noexcept {
+  return mac_equal(frame_mac(a, data, tick), mac);
+}
+
+/// Receive-side state of one authenticated stream: the newest STATE_DEV not yet
+/// verified, waiting for its AUTH frame (one slot: a newer data frame replaces it).
+struct Pending {
+  hal::CanFrame frame{};
+  std::uint32_t tick{0};   ///< the sample's full tick (freshness), reconstructed at receipt
+  bool valid{false};       ///< holds a frame not yet verified
+  bool failed{false};      ///< an AUTH frame failed against it (already counted)
+};
+
+/// Authentication statistics of a node (all wrap at 2^32).
+struct AuthCounters {
+  std::uint32_t verified{0};     ///< STATE_DEV accepted with a valid MAC
+  std::uint32_t bad_mac{0};      ///< AUTH frames whose MAC matched no pending frame
+  std::uint32_t unverified{0};   ///< STATE_DEV replaced or never followed by a valid AUTH
+  std::uint32_t orphan{0};       ///< AUTH frames with no pending frame of their seq
+  std::uint32_t malformed{0};    ///< AUTH frames of the wrong length / reserved bits set
+  std::uint32_t tx{0};           ///< AUTH frames sent
+};
+
+}  // namespace secoc
