@@ -20,6 +20,7 @@
 #include "control/vehicle_controller.hpp"
 #include "protocol/ids.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/secoc.hpp"
 #include "protocol/seq_tracker.hpp"
 
 namespace fnode {
@@ -111,6 +112,11 @@ struct NodeConfig {
                                           ///< at each mode change): docs/protocol.md section 9
   std::uint32_t ref_check_period_ticks{100};  ///< one REF_CHECK (when check_reference), same phase rule
   std::uint16_t rx_budget{32};            ///< frames taken from the port per step()
+
+  // ---- authentication (docs/security.md): the pre-shared key lives here, never on the bus
+  /// enabled: every STATE_DEV is followed by its AUTH frame, and a lead's STATE_DEV is used
+  /// only once its AUTH frame verifies (a forged or replayed one is counted as a spoof).
+  secoc::AuthConfig auth{};
 
   /// The start-up check (see the file comment). Returns the first failing rule.
   [[nodiscard]] constexpr NodeConfigError validate() const noexcept;

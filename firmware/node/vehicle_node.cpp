@@ -136,6 +136,10 @@ void VehicleNode::drain(std::uint32_t now) noexcept {
 void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
   // Order of the checks (docs/node.md, "Rejection reasons"): each bad frame is counted
   // against exactly one reason, the first that applies.
+  if (cfg_.auth.enabled && secoc::is_auth_id(f)) {
+    handle_auth(f, now);
+    return;
+  }
   const proto::ParsedId p = proto::parse_id(f.id, f.extended);
   if (f.remote || !p.ok()) {
     rejects_.bump(proto::Reject::unknown_id);
@@ -176,14 +180,18 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
         rejects_.bump(proto::Reject::stale);
         return;
       }
-      if (!s->seq.observe(m.seq, now).accepted()) {
-        rejects_.bump(proto::Reject::sequence);
+      if (cfg_.auth.enabled) {
+        // Held until its AUTH frame verifies (docs/security.md); the sample's full tick
+        // is the MAC's freshness value. A held frame dropped unverified is a spoof.
+        const std::uint32_t raw = (now - m.seq) & (proto::seq_modulus - 1u);
+        const std::uint32_t tick = raw == proto::seq_modulus - 1u ? now + 1u : now - raw;
+        if (auth_rx_[s == &lead_ ? 0 : 1].hold(f, tick) != 0) {
+          ++auth_.unverified;
+          rejects_.bump(proto::Reject::spoof);
+        }
         return;
       }
-      s->dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
-      s->tick = now - age;
-      s->heard = true;
-      ++counters_.used;
+      accept_state(*s, m, age, now);
       return;
     }
     case proto::Kind::ref_check: {
@@ -210,6 +218,62 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
     case proto::Kind::status: break;
   }
   ++counters_.ignored;  // the tick comes from the PeriodTick; the rest is for others
+}
+
+void VehicleNode::accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age, std::uint32_t now) noexcept {
+  if (!s.seq.observe(m.seq, now).accepted()) {
+    rejects_.bump(proto::Reject::sequence);
+    return;
+  }
+  s.dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
+  s.tick = now - age;
+  s.heard = true;
+  ++counters_.used;
+}
+
+void VehicleNode::handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept {
+  const std::uint8_t v = secoc::auth_node(f);
+  if (v == cfg_.id) {
+    rejects_.bump(proto::Reject::spoof);
+    return;
+  }
+  int slot = -1;
+  if (cfg_.lead != no_vehicle && v == cfg_.lead) slot = 0;
+  if (cfg_.lead_lead != no_vehicle && v == cfg_.lead_lead) slot = 1;
+  if (slot < 0) {
+    ++counters_.ignored;
+    return;
+  }
+  secoc::AuthFields a;
+  if (!secoc::unpack_auth(f, a)) {
+    ++auth_.malformed;
+    rejects_.bump(f.len != secoc::auth_length ? proto::Reject::wrong_length : proto::Reject::out_of_range);
+    return;
+  }
+  const secoc::RxStream::Verdict vd = auth_rx_[slot].check(cfg_.auth, proto::id_of(proto::Kind::state_dev, v).id, a);
+  switch (vd.result) {
+    case secoc::RxStream::Result::verified:
+      ++auth_.verified;
+      auth_.unverified += vd.dropped;
+      break;
+    case secoc::RxStream::Result::bad_mac: ++auth_.bad_mac; break;
+    case secoc::RxStream::Result::orphan: ++auth_.orphan; break;
+  }
+  for (std::uint8_t i = 0; i < vd.dropped; ++i) rejects_.bump(proto::Reject::spoof);
+  if (vd.result != secoc::RxStream::Result::verified) return;
+  std::uint32_t age = now - vd.tick;
+  if (age == 0xFFFFFFFFu) age = 0;  // one tick ahead (the sender saw the SYNC first), as in handle()
+  if (cfg_.check_frame_age && age > cfg_.max_frame_age_ticks) {
+    rejects_.bump(proto::Reject::stale);
+    return;
+  }
+  if (!cfg_.check_frame_age) age = 0;
+  hal::CanFrame d{};
+  d.len = 8;
+  for (unsigned i = 0; i < 8; ++i) d.data[i] = vd.data[i];
+  proto::StateDev m;
+  (void)proto::wire::unpack_state_dev(d, cfg_.scale, m);  // checked when it was held
+  accept_state(slot == 0 ? lead_ : lead_lead_, m, age, now);
 }
 
 // ---------------------------------------------------------------- 3. mode
@@ -306,6 +370,11 @@ void VehicleNode::publish_state(std::uint32_t now) noexcept {
       tx_, cfg_.id, static_cast<std::uint8_t>(now & (proto::seq_modulus - 1u)), p.dx, p.dy, p.dvx, p.dvy, true, cfg_.scale);
   if (clamped != 0) report_.faults = static_cast<std::uint8_t>(report_.faults | proto::fault::state_clamped);
   report_.published = send(tx_);
+  if (cfg_.auth.enabled && report_.published) {  // its MAC right after it (docs/security.md)
+    // Packed into the receive buffer, which is free until the next period's drain.
+    secoc::pack_auth(rx_frame_, cfg_.auth, cfg_.id, tx_, now);
+    if (send(rx_frame_)) ++auth_.tx;
+  }
 }
 
 proto::Status VehicleNode::status_message() const noexcept {

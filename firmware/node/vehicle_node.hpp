@@ -44,6 +44,7 @@
 #include "hal/position_sensor.hpp"
 #include "node/node_config.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/secoc.hpp"
 #include "protocol/seq_tracker.hpp"
 
 namespace fnode {
@@ -134,6 +135,8 @@ class VehicleNode {
   [[nodiscard]] LeadSource source() const noexcept { return source_; }
   [[nodiscard]] const proto::RejectCounters& rejects() const noexcept { return rejects_; }
   [[nodiscard]] const NodeCounters& counters() const noexcept { return counters_; }
+  /// Authentication statistics (all zero while cfg.auth.enabled is false; docs/security.md).
+  [[nodiscard]] const secoc::AuthCounters& auth_counters() const noexcept { return auth_; }
   [[nodiscard]] const fc::VehicleController& controller() const noexcept { return ctrl_; }
   /// The lead's last accepted deviation (meaningless before the first one).
   [[nodiscard]] const Deviation& lead_deviation() const noexcept { return lead_.dev; }
@@ -154,6 +157,8 @@ class VehicleNode {
   void read_sensor(std::uint32_t now) noexcept;
   void drain(std::uint32_t now) noexcept;
   void handle(const hal::CanFrame& f, std::uint32_t now) noexcept;
+  void accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age, std::uint32_t now) noexcept;
+  void handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept;  // docs/security.md
   void choose_source(std::uint32_t now) noexcept;
   Deviation blended(const Deviation& target) noexcept;
   [[nodiscard]] Deviation extrapolated(const Stream& s, std::uint32_t now) const noexcept;
@@ -180,9 +185,12 @@ class VehicleNode {
   proto::RejectCounters rejects_{};
   NodeCounters counters_{};
   StepReport report_{};
+  secoc::RxStream auth_rx_[2]{};     // authentication: lead's / lead's lead's STATE_DEV awaiting AUTH
+  secoc::AuthCounters auth_{};
 
   hal::PositionSample sample_{};
-  hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call)
+  hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call);
+                                     // also the AUTH transmit buffer (publish_state)
   hal::CanFrame tx_{};               // STATE_DEV transmit buffer, packed in place each period
   hal::PositionSample rx_sample_{};  // sensor read buffer (likewise)
   Deviation target_{};               // the lead source's deviation before blending
@@ -210,8 +218,10 @@ class VehicleNode {
 
 // RAM of one node object (docs/node.md, "RAM"): controller <= 192 bytes, the slot
 // trajectory's incremental state (176 bytes: what replaced evaluating the reference
-// polynomial every period), two streams, counters, the last report. The HAL objects
-// and the configuration are not included.
-static_assert(sizeof(VehicleNode) <= 928, "VehicleNode must stay within 928 bytes of RAM");
+// polynomial every period), two streams, counters, the last report, and since the
+// authenticated frames (docs/security.md) 2 x 3 held STATE_DEV payloads and the
+// authentication counters (128 bytes). The HAL objects and the configuration are not
+// included.
+static_assert(sizeof(VehicleNode) <= 1056, "VehicleNode must stay within 1056 bytes of RAM");
 
 }  // namespace fnode

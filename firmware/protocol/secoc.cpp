@@ -58,14 +58,74 @@ std::uint64_t siphash24(const Key& key, const std::uint8_t* msg, std::size_t len
   return s.v0 ^ s.v1 ^ s.v2 ^ s.v3;
 }
 
-std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32_t tick) noexcept {
+std::uint32_t data_mac(const AuthConfig& a, std::uint32_t id, const std::uint8_t* data8, std::uint32_t tick) noexcept {
   std::uint8_t m[15];
-  for (unsigned i = 0; i < 8; ++i) m[i] = i < f.len ? f.data[i] : std::uint8_t{0};
+  for (unsigned i = 0; i < 8; ++i) m[i] = data8[i];
   for (unsigned i = 0; i < 4; ++i) m[8 + i] = static_cast<std::uint8_t>(tick >> (8u * i));
-  m[12] = static_cast<std::uint8_t>(f.id);
-  m[13] = static_cast<std::uint8_t>(f.id >> 8);
+  m[12] = static_cast<std::uint8_t>(id);
+  m[13] = static_cast<std::uint8_t>(id >> 8);
   m[14] = a.session;
   return static_cast<std::uint32_t>(siphash24(a.key, m, sizeof m));
+}
+
+std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32_t tick) noexcept {
+  std::uint8_t d[8];
+  for (unsigned i = 0; i < 8; ++i) d[i] = i < f.len ? f.data[i] : std::uint8_t{0};
+  return data_mac(a, f.id, d, tick);
+}
+
+std::uint8_t RxStream::hold(const hal::CanFrame& f, std::uint32_t tick) noexcept {
+  std::size_t victim = 0;
+  bool free_found = false;
+  for (std::size_t i = 0; i < capacity; ++i) {
+    if (!slot_[i].valid) {
+      victim = i;
+      free_found = true;
+      break;
+    }
+    if (slot_[i].tick - slot_[victim].tick > 0x80000000u) victim = i;  // strictly older (wrap-safe)
+  }
+  Slot& s = slot_[victim];
+  for (unsigned i = 0; i < 8; ++i) s.data[i] = f.data[i];
+  s.tick = tick;
+  s.valid = true;
+  return free_found ? 0 : 1;
+}
+
+RxStream::Verdict RxStream::check(const AuthConfig& cfg, std::uint32_t data_id, const AuthFields& a) noexcept {
+  Verdict v;
+  int hit = -1;
+  bool candidate = false;
+  for (std::size_t i = 0; i < capacity; ++i) {
+    const Slot& s = slot_[i];
+    if (!s.valid || (s.tick & 0x0Fu) != a.seq) continue;
+    candidate = true;
+    if (hit < 0 && mac_equal(data_mac(cfg, data_id, s.data.data(), s.tick), a.mac)) hit = static_cast<int>(i);
+  }
+  if (hit < 0) {
+    v.result = candidate ? Result::bad_mac : Result::orphan;
+    v.dropped = 1;  // the AUTH frame itself
+    return v;
+  }
+  const Slot& h = slot_[static_cast<std::size_t>(hit)];
+  v.result = Result::verified;
+  v.data = h.data;
+  v.tick = h.tick;
+  for (std::size_t i = 0; i < capacity; ++i) {
+    Slot& s = slot_[i];
+    if (!s.valid) continue;
+    if (s.tick - v.tick > 0x80000000u || s.tick == v.tick) {  // same or older sample
+      if (static_cast<int>(i) != hit) ++v.dropped;
+      s.valid = false;
+    }
+  }
+  return v;
+}
+
+std::size_t RxStream::held() const noexcept {
+  std::size_t n = 0;
+  for (const Slot& s : slot_) n += s.valid ? 1u : 0u;
+  return n;
 }
 
 void pack_auth(hal::CanFrame& out, const AuthConfig& a, std::uint8_t v, const hal::CanFrame& data,

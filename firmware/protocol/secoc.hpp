@@ -62,8 +62,11 @@ struct AuthConfig {
   Key key{};             ///< the formation's pre-shared key
 };
 
-/// 32-bit truncated MAC of a frame's data (first 8 bytes, zero beyond its length)
-/// with freshness `tick` and the frame's identifier.
+/// 32-bit truncated MAC of 8 data bytes (zero beyond a shorter frame's length) sent
+/// under identifier `id`, with freshness `tick`.
+[[nodiscard]] std::uint32_t data_mac(const AuthConfig& a, std::uint32_t id, const std::uint8_t* data8,
+                                     std::uint32_t tick) noexcept;
+/// data_mac() of a frame (its first `len` bytes, the rest read as zero).
 [[nodiscard]] std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32_t tick) noexcept;
 
 /// Builds the AUTH frame for `data` (a STATE_DEV of vehicle `v` for sample tick `tick`).
@@ -96,21 +99,59 @@ struct AuthFields {
   return mac_equal(frame_mac(a, data, tick), mac);
 }
 
-/// Receive-side state of one authenticated stream: the newest STATE_DEV not yet
-/// verified, waiting for its AUTH frame (one slot: a newer data frame replaces it).
-struct Pending {
-  hal::CanFrame frame{};
-  std::uint32_t tick{0};   ///< the sample's full tick (freshness), reconstructed at receipt
-  bool valid{false};       ///< holds a frame not yet verified
-  bool failed{false};      ///< an AUTH frame failed against it (already counted)
+/// Receive side of one authenticated stream (one sender's STATE_DEV): the data frames
+/// not yet verified, waiting for their AUTH frame. Several, because CAN arbitration
+/// puts any STATE_DEV that an attacker queues while the genuine AUTH waits (0x080 + v
+/// beats 0x280 + v) between the genuine pair: with one slot a single forged frame per
+/// period would displace the genuine one. A flood of more than `capacity` forged frames
+/// between a pair still makes that sample miss the period (a denial of service, as any
+/// babbler; never an acceptance: docs/security.md).
+///
+/// Contract: hold() and check() are O(capacity) plus one MAC per candidate of the AUTH
+/// frame's seq (normally exactly one); no heap. Counting rule: every frame that is not
+/// authenticated is reported exactly once (`dropped`): a data frame when it is evicted or
+/// when a newer-or-equal sample verifies, an AUTH frame when it verifies nothing.
+class RxStream {
+ public:
+  static constexpr std::size_t capacity = 3;
+
+  /// Keep data frame `f` (8 bytes, the caller checked it) of sample tick `tick`. Returns
+  /// the number of unverified frames dropped for it (0 or 1: when full, the one of the
+  /// oldest tick, the first slot among equals).
+  std::uint8_t hold(const hal::CanFrame& f, std::uint32_t tick) noexcept;
+
+  enum class Result : std::uint8_t { verified, bad_mac, orphan };
+  struct Verdict {
+    Result result{Result::orphan};
+    std::uint8_t dropped{0};             ///< unverified frames discarded (incl. a failed AUTH)
+    std::array<std::uint8_t, 8> data{};  ///< the verified frame's payload
+    std::uint32_t tick{0};               ///< its sample tick
+  };
+  /// An AUTH frame `a` of this stream's sender (identifier `data_id` of its data frames):
+  /// verified when its MAC authenticates a held frame of its seq (that frame is taken,
+  /// with every held frame of the same or an older tick: those count as dropped); else
+  /// bad_mac (a held frame of its seq exists) or orphan (none), the AUTH frame counting
+  /// as dropped either way and nothing held changes.
+  Verdict check(const AuthConfig& cfg, std::uint32_t data_id, const AuthFields& a) noexcept;
+
+  /// Frames held now (for tests).
+  [[nodiscard]] std::size_t held() const noexcept;
+
+ private:
+  struct Slot {
+    std::array<std::uint8_t, 8> data{};
+    std::uint32_t tick{0};
+    bool valid{false};
+  };
+  std::array<Slot, capacity> slot_{};
 };
 
 /// Authentication statistics of a node (all wrap at 2^32).
 struct AuthCounters {
   std::uint32_t verified{0};     ///< STATE_DEV accepted with a valid MAC
-  std::uint32_t bad_mac{0};      ///< AUTH frames whose MAC matched no pending frame
-  std::uint32_t unverified{0};   ///< STATE_DEV replaced or never followed by a valid AUTH
-  std::uint32_t orphan{0};       ///< AUTH frames with no pending frame of their seq
+  std::uint32_t bad_mac{0};      ///< AUTH frames whose MAC matched no held frame of their seq
+  std::uint32_t unverified{0};   ///< STATE_DEV frames dropped without a valid AUTH
+  std::uint32_t orphan{0};       ///< AUTH frames with no held frame of their seq
   std::uint32_t malformed{0};    ///< AUTH frames of the wrong length / reserved bits set
   std::uint32_t tx{0};           ///< AUTH frames sent
 };
