@@ -193,7 +193,10 @@ int main(int argc, char** argv) {
                                    {static_cast<std::uint32_t>(proto::Kind::ref_check) << proto::node_bits, 0x7C0u, false}};
     for (std::uint8_t n : {cfg.lead, cfg.lead_lead}) {
       if (n != fnode::no_vehicle) ff.push_back(id_of(proto::Kind::state_dev, n));
+      // their AUTH frames (docs/security.md)
+      if (n != fnode::no_vehicle && cfg.auth.enabled) ff.push_back(hal::CanFilter{secoc::auth_id(n), 0x7FFu, false});
     }
+    if (cfg.auth.enabled) ff.push_back(hal::CanFilter{secoc::auth_id(vid), 0x7FFu, false});  // claims our number
     for (proto::Kind k : {proto::Kind::state_dev, proto::Kind::state_abs_pos, proto::Kind::state_abs_vel, proto::Kind::status}) {
       ff.push_back(id_of(k, vid));
     }
@@ -327,6 +330,12 @@ int main(int argc, char** argv) {
                 r.total(proto::Reject::stale), c.tx_frames, c.tx_failures, port.tx_muted(), port.tx_dropped(),
                 port.tx_delayed(), actuator.sent(), busy_retries, ls ? ls->sensor_waits_expired() : 0u,
                 ls ? ls->lead_waits_expired() : 0u, ls ? static_cast<double>(ls->input_wait_us()) * 1e-6 : 0.0);
+    {  // authentication (docs/security.md): its rejections are in "spoof" above
+      const secoc::AuthCounters& a = node.auth_counters();
+      std::printf("formation-vehicle: V%d auth %s: verified %u, bad MAC %u, unverified %u, orphan %u, malformed %u, "
+                  "AUTH sent %u\n",
+                  id, cfg.auth.enabled ? "on" : "off", a.verified, a.bad_mac, a.unverified, a.orphan, a.malformed, a.tx);
+    }
     if (rtick) {
       const vehicle::RealtimeStats& rs = rtick->stats();
       std::printf("formation-vehicle: V%d realtime: %u periods, %u timer expiries missed, %u late (> %u us after the "

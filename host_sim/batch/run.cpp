@@ -91,6 +91,11 @@ RunResult run_impl(const scenario::Scenario& s, std::size_t run, std::uint64_t s
     if (cfg[i].lead_lead != fnode::no_vehicle) {
       ff.push_back({frame_id(proto::Kind::state_dev, cfg[i].lead_lead), 0x7FF, false});
     }
+    if (cfg[i].auth.enabled) {  // the leads' AUTH frames, as the vehicle process (docs/security.md)
+      for (std::uint8_t l : {cfg[i].lead, cfg[i].lead_lead}) {
+        if (l != fnode::no_vehicle) ff.push_back({secoc::auth_id(l), 0x7FF, false});
+      }
+    }
     if (fbus->port(i).set_filters(ff) != hal::CanStatus::ok) throw std::logic_error("formation filters");
     const hal::CanFilter io[2] = {{frame_id(proto::Kind::sensor_pos, id), 0x7FF, false},
                                   {frame_id(proto::Kind::sensor_vel, id), 0x7FF, false}};

@@ -5,6 +5,7 @@
 #include "scenario/scenario.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -680,6 +681,55 @@ Scenario parse(const toml::table& root, const std::string& file) {
   if (const toml::table* t = top.table("metrics")) {
     TableReader r(ctx, *t, "metrics");
     s.metrics.tolerance = r.opt_number("tolerance", {0, 1, true, true}, 0.10);
+    r.finish();
+  }
+
+  // [security]
+  if (const toml::table* t = top.table("security")) {
+    TableReader r(ctx, *t, "security");
+    s.security.auth = r.opt_bool("auth", true);
+    s.security.session = static_cast<int>(r.opt_int("session", 0, 255, 0));
+    const auto inline_key = r.maybe_string("key");
+    const auto key_file = r.maybe_string("key_file");
+    if (inline_key && key_file) r.fail_at("key_file", "give either key or key_file, not both");
+    if (s.security.auth && !inline_key && !key_file) {
+      ctx.fail(r.pos(), "security.key", "required key is missing (or give security.key_file) while auth = true");
+    }
+    // 32 hex digits, spaces and '#' comments ignored (a key file as written by the
+    // provisioning step of docs/security.md).
+    auto parse_key = [&](const std::string& text, std::string_view key, const std::string& where) {
+      std::string hex;
+      bool comment = false;
+      for (char c : text) {
+        if (c == '\n') comment = false;
+        if (comment || c == ' ' || c == '\t' || c == '\r' || c == '\n') continue;
+        if (c == '#') {
+          comment = true;
+          continue;
+        }
+        if (!std::isxdigit(static_cast<unsigned char>(c))) r.fail_at(key, where + ": not a hex digit: '" + c + "'");
+        hex += c;
+      }
+      if (hex.size() != 32) {
+        r.fail_at(key, where + ": a key is 32 hex digits (128 bits), got " + std::to_string(hex.size()));
+      }
+      for (std::size_t i = 0; i < 16; ++i) {
+        s.security.key[i] = static_cast<std::uint8_t>(std::stoul(hex.substr(2 * i, 2), nullptr, 16));
+      }
+    };
+    if (inline_key) {
+      parse_key(*inline_key, "key", "inline key");
+      s.security.key_source = "inline";
+    } else if (key_file) {
+      std::filesystem::path kp(*key_file);
+      if (kp.is_relative()) kp = std::filesystem::path(ctx.file()).parent_path() / kp;
+      std::ifstream in(kp);
+      if (!in) r.fail_at("key_file", "cannot read key file " + kp.string());
+      std::stringstream ss;
+      ss << in.rdbuf();
+      parse_key(ss.str(), "key_file", "key file " + kp.string());
+      s.security.key_source = kp.string();
+    }
     r.finish();
   }
 

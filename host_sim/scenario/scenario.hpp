@@ -10,6 +10,7 @@
 //   host_sim/scenarios/x.toml:12:5: vehicles[2].lead: unknown vehicle id 9
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -162,6 +163,16 @@ struct Metrics {
   double tolerance{0.10};  ///< convergence band, fraction of |d_i| (Sec. VI.A)
 };
 
+/// [security]: authenticated formation frames (docs/security.md). The key is 128 bits,
+/// given inline (`key`, 32 hex digits) or as a key file (`key_file`, relative to the
+/// scenario file: 32 hex digits, `#` comments); never sent on the bus.
+struct Security {
+  bool auth{false};                  ///< `auth`: STATE_DEV followed by its AUTH frame (MAC)
+  std::array<std::uint8_t, 16> key{};
+  int session{0};                    ///< `session`: the mission's trip counter, 0..255
+  std::string key_source;            ///< "inline" or the key file's path (for messages)
+};
+
 struct Scenario {
   std::string file;         ///< path as given to the loader
   std::string name;         ///< `name`, or the file stem
@@ -178,6 +189,7 @@ struct Scenario {
   std::vector<Fault> faults;
   Outputs outputs;
   Metrics metrics;
+  Security security;  ///< absent table: authentication off (every shipped scenario has it on)
 
   /// Index into `vehicles` of the vehicle with this id, or nullopt.
   [[nodiscard]] std::optional<std::size_t> index_of(int id) const noexcept;

@@ -50,6 +50,11 @@ def scenario(n):
         "",
         "[metrics]",
         "tolerance = 0.10",
+        "",
+        "[security]  # STATE_DEV + AUTH (SipHash-2-4 MAC), docs/security.md",
+        "auth = true",
+        'key_file = "keys/formation.key"  # 128-bit pre-shared key (provisioning: docs/security.md)',
+        "session = 1                      # the mission's trip counter",
     ]
     # chains 0, 1 go up-left and down-left; 2, 3 run beside them further out
     directions = [(-0.1, 0.1), (-0.1, -0.1), (-0.1, 0.2), (-0.1, -0.2)]

@@ -95,6 +95,8 @@ def scenario(name, description, case=4, estimator=None, law=None, duration=5.0, 
     s.append("")
     s.append("[metrics]")
     s.append("tolerance = 0.10")
+    s.append("")
+    s.extend(SECURITY)
     if extra:
         s.append("")
         s.append(extra.strip())
@@ -111,6 +113,16 @@ def scenario(name, description, case=4, estimator=None, law=None, duration=5.0, 
             s.append(f"gains = {{ kp = {fmt(kp)}, kv = {fmt(kv)}, cp = {fmt(cp)}, cv = {fmt(cv)} }}"
                      f"  # s^2 + {V[i]} s + {K[i]}")
     return "\n".join(s) + "\n"
+
+
+# Authenticated formation frames, on in every shipped scenario (docs/security.md);
+# `auth = false` turns them off. The key file is the repository's demonstration key.
+SECURITY = [
+    "[security]  # STATE_DEV + AUTH (SipHash-2-4 MAC), docs/security.md",
+    "auth = true",
+    'key_file = "keys/formation.key"  # 128-bit pre-shared key (provisioning: docs/security.md)',
+    "session = 1                      # the mission's trip counter",
+]
 
 
 LUENBERGER = """type = "luenberger"

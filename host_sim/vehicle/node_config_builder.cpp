@@ -148,6 +148,9 @@ fnode::NodeConfig make_node_config(const scenario::Scenario& s, int id, const No
   n.status_period_ticks = period_of(timing.status_hz);
   n.ref_check_period_ticks = period_of(timing.ref_check_hz);
   n.rx_budget = timing.rx_budget;
+  n.auth.enabled = s.security.auth;  // [security] (docs/security.md)
+  n.auth.session = static_cast<std::uint8_t>(s.security.session);
+  n.auth.key = s.security.key;
   const fnode::NodeConfigError e = n.validate();
   if (e != fnode::NodeConfigError::ok) {
     throw std::invalid_argument(std::string("vehicle ") + std::to_string(id) + ": node configuration invalid: " +
