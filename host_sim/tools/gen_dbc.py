@@ -26,7 +26,7 @@ PROFILES = {
 
 NODE_BITS = 6
 FUNCTION_CODE = {"SYNC": 1, "STATE_DEV": 2, "STATE_ABS_POS": 3, "STATE_ABS_VEL": 4, "SENSOR_POS": 5,
-                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9}
+                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9, "AUTH": 10}
 MODES = ["init", "normal", "lead_lost", "reference_only", "fault", "safe_stop"]
 LAWS = ["full_state", "luenberger", "passive_filter", "rate_free"]
 ACT_MODES = ["accel_rate", "speed_rate"]
@@ -113,6 +113,9 @@ def layouts(profile):
                       [Sig("check", 0, 32, False, comment="reference_check() of the sender's configuration"),
                        Sig("version", 32, 8, False, comment="protocol version of the sender"), seq(40)]),
         "STATUS": (8, 200, "Heartbeat: mode, law, faults, rejection counters; bits 62..63 reserved (0)", status),
+        "AUTH": (5, 20, "MAC of the sender's preceding STATE_DEV (docs/security.md); bits 4..7 reserved (0)",
+                 [Sig("seq", 0, 4, False, comment="seq of the STATE_DEV it authenticates"),
+                  Sig("mac", 8, 32, False, comment="low 32 bits of SipHash-2-4(key, data | tick | id | session)")]),
     }
 
 

@@ -27,8 +27,11 @@ check "grep -q '\"converged\": true' '$work/run1/summary.json'" "summary.json sa
 for id in 1 2 3 4 5; do
   log=$work/run1/logs/vehicle-$id.log
   check "grep -q 'V$id stopped (signal) after 501 periods' '$log'" "vehicle $id ran every period and stopped cleanly"
-  # every vehicle sent its frames; every follower used frames from the bus
-  check "grep -Eq 'tx 5[0-9][0-9] \(failed 0' '$log'" "vehicle $id sent its state frames"
+  # every vehicle sent its frames (STATE_DEV and, authentication on, AUTH: 2 x 501 plus
+  # STATUS and REF_CHECK); every follower used frames from the bus, all authenticated
+  check "grep -Eq 'tx 1[0-9]{3} \(failed 0' '$log'" "vehicle $id sent its state and AUTH frames"
+  check "grep -Eq 'auth on: verified [0-9]+, bad MAC 0, unverified 0, orphan 0, malformed 0, AUTH sent 501' '$log'" \
+    "vehicle $id authenticated, sent 501 AUTH frames, rejected none"
 done
 for id in 2 3 4 5; do
   check "grep -Eq 'used [1-9][0-9]{2,}' '$work/run1/logs/vehicle-$id.log'" "vehicle $id used its lead's frames"

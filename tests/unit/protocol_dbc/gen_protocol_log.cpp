@@ -18,6 +18,7 @@
 
 #include "fixed/host_convert.hpp"
 #include "protocol/protocol.hpp"
+#include "protocol/secoc.hpp"
 
 namespace {
 
@@ -66,6 +67,9 @@ void print_ids() {
       const auto r = proto::id_of(k.k, static_cast<std::uint8_t>(n));
       if (r.ok) std::printf("%s %u\n", nn(k.name, n).c_str(), r.id);
     }
+  }
+  for (int n = 1; n <= kVehicles; ++n) {
+    std::printf("%s %u\n", nn("AUTH", n).c_str(), secoc::auth_id(static_cast<std::uint8_t>(n)));
   }
 }
 
@@ -217,6 +221,23 @@ int main(int argc, char** argv) {
                              "rej_sequence",     "rej_spoof",      "rej_stale"};
     for (int r = 0; r < 6; ++r) w.raw(rnames[r], st.rejects[static_cast<std::size_t>(r)]);
     w.raw("can_state", static_cast<int>(st.can_state));
+    w.next();
+  }
+  for (int n = 1; n <= kVehicles; ++n) {  // AUTH (docs/security.md) of a random STATE_DEV
+    secoc::AuthConfig a;
+    a.enabled = true;
+    for (auto& b : a.key) b = static_cast<std::uint8_t>(g());
+    proto::StateDev d;
+    d.vehicle = static_cast<std::uint8_t>(n);
+    d.seq = static_cast<std::uint8_t>(g() % 16);
+    proto::EncodeResult e = proto::encode(d, proto::DevScale::nondimensional());
+    const std::uint32_t tick = (static_cast<std::uint32_t>(g()) & ~0x0Fu) | d.seq;
+    secoc::pack_auth(e.frame, a, d.vehicle, proto::encode(d, proto::DevScale::nondimensional()).frame, tick);
+    secoc::AuthFields f;
+    (void)secoc::unpack_auth(e.frame, f);
+    w.frame(e, nn("AUTH", n));
+    w.raw("seq", f.seq);
+    w.raw("mac", f.mac);
     w.next();
   }
   for (int n = 0; n <= kVehicles; ++n) {
