@@ -13,8 +13,9 @@
 //         bus.log) that followed the log's SYNC(k - offset), restricted to --vehicle's
 //         STATE_DEV and AUTH frames (--all: every frame but SYNC). offset 16 replays the
 //         frames of 16 ticks ago (same 4-bit seq); 0 replays a captured earlier mission.
-// flood:  random frames at --rate per second: random identifier, length and payload, or
-//         with --formation-ids valid STATE_DEV / AUTH identifiers of vehicles 1..5 with
+// flood:  random frames at --rate per second: random identifier, length and payload
+//         (--no-sync: never 0x040, the SYNC, which is not authenticated), or with
+//         --formation-ids valid STATE_DEV / AUTH identifiers of vehicles 1..5 with
 //         random payloads (a valid identifier, a forged payload).
 // babble: identifier 0x000 (wins every arbitration), 8 bytes, as fast as the interface
 //         takes them (--rate 0) or at --rate: a denial of service no MAC prevents.
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
   std::string bus = "vcan0", mode, auth = "none", log_file;
   int vehicle = 1, offset = 16;
   double dx = 0.3, rate = 2000, duration = 0;
-  bool formation_ids = false, all = false;
+  bool formation_ids = false, all = false, no_sync = false;
   unsigned seed = 1;
   app.add_option("--bus", bus, "the formation bus");
   app.add_option("mode", mode, "spoof | replay | flood | babble")
@@ -122,6 +123,7 @@ int main(int argc, char** argv) {
   app.add_option("--rate", rate, "flood / babble: frames per second (babble: 0 = as fast as possible)")
       ->check(CLI::Range(0.0, 1e6));
   app.add_flag("--formation-ids", formation_ids, "flood: STATE_DEV / AUTH identifiers of vehicles 1..5");
+  app.add_flag("--no-sync", no_sync, "flood: never the SYNC identifier 0x040 (the SYNC is not authenticated)");
   app.add_option("--seed", seed, "flood / spoof: random seed");
   app.add_option("--duration", duration, "stop after this many seconds (0: at SIGINT/SIGTERM)");
   CLI11_PARSE(app, argc, argv);
@@ -259,7 +261,9 @@ int main(int argc, char** argv) {
       for (auto& b : f.data) b = static_cast<std::uint8_t>(rng());
       if (is_auth) f.data[0] &= 0x0Fu;  // a well-formed AUTH frame, random MAC
     } else {
-      f.id = rng() & 0x7FFu;
+      do {
+        f.id = rng() & 0x7FFu;
+      } while (no_sync && f.id == proto::id_of(proto::Kind::sync, proto::sync_master_node).id);
       f.len = static_cast<std::uint8_t>(rng() % 9);
       for (std::size_t i = 0; i < f.len; ++i) f.data[i] = static_cast<std::uint8_t>(rng());
     }

@@ -120,3 +120,15 @@ add_test(NAME batch_shards_dask
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/batch_shards.sh $<TARGET_FILE:formation-batch>
           ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch_shards)
 set_tests_properties(batch_shards_dask PROPERTIES LABELS "integration" TIMEOUT 300)
+
+# The demo under attack (docs/security.md, "Attacks"): formation-attack's spoof, replay,
+# flood and babble against the default scenario, with and without authentication, in one
+# User-Mode Linux guest. Without: the issue-12 spoof breaks convergence; with: every
+# attack leaves trace.csv byte-identical to the unattacked run and is counted.
+if(NOT FORMATION_SANITIZE)  # formation-attack is an ASan binary there (it runs inside UML)
+add_test(NAME attack_demo
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/attack_demo.sh $<TARGET_FILE:formation-demo>
+          $<TARGET_FILE:formation-batch> $<TARGET_FILE:formation-attack> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/attack_demo)
+set_tests_properties(attack_demo PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
+endif()
