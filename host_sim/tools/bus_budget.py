@@ -183,6 +183,62 @@ def tables():
     return "\n".join(out)
 
 
+# ----------------------------------------------------------------------------- authentication
+
+AUTH_DLC = 5  # AUTH frame (docs/security.md): seq byte + 32-bit MAC
+
+
+def fd_frame_time_us(n, nominal, data):
+    """Worst-case duration in microseconds of a CAN FD frame with an 11-bit id, n data
+    bytes (n in 0..8, 12, 16, 20, 24, 32, 48, 64), bit-rate switch from `nominal` to
+    `data` bit/s (data == nominal: no switch). ISO 11898-1:2015 layout:
+      nominal phase: SOF 1, id 11, RRS 1, IDE 1, FDF 1, res 1, BRS 1 (17 bits), and after
+        the data phase CRC delimiter 1, ACK 2, EOF 7, intermission 3 (13 bits);
+      data phase: ESI 1, DLC 4, data 8n, stuff count 4, CRC 17 (n <= 16) or 21, and the
+        fixed stuff bits of the CRC field, one per 4 bits: ceil((4 + CRC) / 4).
+    Dynamic stuff bits cover SOF .. end of data (22 + 8n bits): at most
+    floor((22 + 8n - 1) / 4), as for classical frames; at most floor((17 - 1) / 4) = 4 of
+    them fall in the nominal phase, and all are counted at the nominal rate (pessimistic).
+    """
+    crc = 17 if n <= 16 else 21
+    fixed_stuff = -(-(4 + crc) // 4)
+    dyn = (22 + 8 * n - 1) // 4
+    nominal_bits = 17 + 13 + dyn
+    data_bits = 5 + 8 * n + 4 + crc + fixed_stuff
+    return 1e6 * (nominal_bits / nominal + data_bits / data)
+
+
+def auth_tables():
+    """The authenticated formation's budget (docs/security.md): per vehicle and period one
+    authenticated state sample, as (a) classical STATE_DEV + AUTH, (b) one CAN FD frame of
+    12 bytes (STATE_DEV's 8 + a 32-bit MAC), at 500 kbit/s with and without a 2 Mbit/s data
+    phase. Heartbeat, reference check and SYNC as in docs/protocol.md section 10."""
+    b = {k: frame_bits_worst(v) for k, v in DLC.items()}
+    out = []
+    auth = frame_bits_worst(AUTH_DLC)
+    out.append(f"Classical AUTH frame ({AUTH_DLC} bytes): {auth} worst-case bits = {2 * auth} us at 500 kbit/s.")
+    fd_sw = fd_frame_time_us(12, 500e3, 2e6)
+    fd_no = fd_frame_time_us(12, 500e3, 500e3)
+    out.append(f"CAN FD STATE_DEV + MAC (12 bytes), worst case: {fd_sw:.1f} us at 500 kbit/s / 2 Mbit/s, "
+               f"{fd_no:.1f} us at 500 kbit/s without bit-rate switch (classical STATE_DEV: {2 * b['STATE_DEV']} us).")
+    out.append("")
+    out.append("| state sample per vehicle and period | control rate | time per vehicle per second | "
+               "load per vehicle at 500 kbit/s | vehicles within 50 % |")
+    out.append("| --- | ---: | ---: | ---: | ---: |")
+    for rate in (50, 100):
+        sync_us = 2 * b["SYNC"] * rate
+        hb_us = 2 * (b["STATUS"] * STATUS_HZ + b["REF_CHECK"] * REF_CHECK_HZ)
+        rows = [("STATE_DEV, no authentication", 2 * b["STATE_DEV"]),
+                ("STATE_DEV + AUTH (classical)", 2 * (b["STATE_DEV"] + auth)),
+                ("CAN FD 12 bytes, 500 k / 2 M", fd_sw),
+                ("CAN FD 12 bytes, 500 k, no switch", fd_no)]
+        for name, us in rows:
+            per = us * rate + hb_us  # microseconds of bus per second
+            n = min(MAX_VEHICLES, int(math.floor((LOAD_LIMIT * 1e6 - sync_us) / per)))
+            out.append(f"| {name} | {rate} Hz | {per / 1e3:.2f} ms | {per / 1e6:.2%} | {n} |")
+    return "\n".join(out)
+
+
 def verify():
     ok = True
     # 1. The stuff-bit bound is exact for free bit strings: DP vs brute force vs formula.
@@ -224,7 +280,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--verify", action="store_true")
     ap.add_argument("--check-doc", type=pathlib.Path)
+    ap.add_argument("--auth", action="store_true", help="the authenticated formation's budget (docs/security.md)")
     a = ap.parse_args()
+    if a.auth:
+        print(auth_tables())
+        return 0
     text = tables()
     rc = 0
     if a.verify and not verify():

@@ -36,6 +36,7 @@
 #include "golden/ops_node.hpp"
 #include "hal/can_port.hpp"
 #include "node/vehicle_node.hpp"
+#include "protocol/secoc.hpp"
 #include "protocol/bits.hpp"
 #include "protocol/messages.hpp"
 #include "protocol/state_dev.hpp"
@@ -393,6 +394,54 @@ void transform_alone() {
   target::write(")\n");
 }
 
+/// Authenticated frames (docs/security.md): the MAC alone (SipHash-2-4 of the 15-byte
+/// message), the sender's AUTH frame (MAC + packing) and the receiver's side (hold the
+/// STATE_DEV, unpack the AUTH frame, verify: one MAC). A follower with one lead pays
+/// sign + verify per period, one more verify per authenticated lead's lead.
+void secoc_parts() {
+  static secoc::AuthConfig a{};
+  a.enabled = true;
+  a.session = 1;
+  for (std::uint8_t i = 0; i < 16; ++i) a.key[i] = static_cast<std::uint8_t>(0x5Au ^ (13u * i));
+  static hal::CanFrame d{};
+  static hal::CanFrame au{};
+  static secoc::RxStream rx{};
+  d.id = 0x081;
+  d.len = 8;
+  Stats mac, sign, verify;
+  std::uint32_t ok = 0;
+  for (std::uint32_t k = 0; k < 64; ++k) {
+    for (std::uint8_t i = 0; i < 8; ++i) d.data[i] = static_cast<std::uint8_t>(k * 37u + i);
+    std::uint32_t t = target::instr_begin();
+    const std::uint32_t m = secoc::frame_mac(a, d, k);
+    mac.add(target::instr_end(t));
+    t = target::instr_begin();
+    secoc::pack_auth(au, a, 1, d, k);
+    sign.add(target::instr_end(t));
+    t = target::instr_begin();
+    (void)rx.hold(d, k);
+    secoc::AuthFields f;
+    const bool unpacked = secoc::unpack_auth(au, f);
+    const secoc::RxStream::Verdict v = rx.check(a, d.id, f);
+    verify.add(target::instr_end(t));
+    if (unpacked && v.result == secoc::RxStream::Result::verified && f.mac == m) ++ok;
+  }
+  TARGET_CHECK(ok == 64);
+  target::write("secoc SipHash-2-4 MAC of 15 bytes: instr ");
+  target::write_u(mac.mean());
+  target::write(" (min/max ");
+  target::write_u(mac.min);
+  target::write("/");
+  target::write_u(mac.max);
+  target::write("); sign (AUTH frame) instr ");
+  target::write_u(sign.mean());
+  target::write("; verify (hold + AUTH + MAC) instr ");
+  target::write_u(verify.mean());
+  target::write("; per follower period (sign + verify) instr ");
+  target::write_u(sign.mean() + verify.mean());
+  target::write("\n");
+}
+
 }  // namespace
 
 int main() {
@@ -409,6 +458,7 @@ int main() {
            fc::RateSource::PassiveFilter);
   transform_alone();
   node_period();
+  secoc_parts();
   apbench::run();  // the aircraft's inner loop (issue 11): autopilot_bench.cpp
   target::write("ram sizeof(fc::VehicleController) = ");
   target::write_u(sizeof(fc::VehicleController));
