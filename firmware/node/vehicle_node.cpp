@@ -133,15 +133,28 @@ void VehicleNode::drain(std::uint32_t now) noexcept {
   report_.frames_taken = taken;
 }
 
+inline void VehicleNode::accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age, std::uint32_t now) noexcept {
+  if (!s.seq.observe(m.seq, now).accepted()) {
+    rejects_.bump(proto::Reject::sequence);
+    return;
+  }
+  s.dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
+  s.tick = now - age;
+  s.heard = true;
+  ++counters_.used;
+}
+
 void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
   // Order of the checks (docs/node.md, "Rejection reasons"): each bad frame is counted
   // against exactly one reason, the first that applies.
-  if (cfg_.auth.enabled && secoc::is_auth_id(f)) {
-    handle_auth(f, now);
-    return;
-  }
   const proto::ParsedId p = proto::parse_id(f.id, f.extended);
   if (f.remote || !p.ok()) {
+    // AUTH frames use function code 10, which parse_id does not know: checked only here,
+    // off the path of every protocol frame (docs/security.md).
+    if (cfg_.auth.enabled && secoc::is_auth_id(f)) {
+      handle_auth(f, now);
+      return;
+    }
     rejects_.bump(proto::Reject::unknown_id);
     return;
   }
@@ -182,13 +195,12 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
       }
       if (cfg_.auth.enabled) {
         // Held until its AUTH frame verifies (docs/security.md); the sample's full tick
-        // is the MAC's freshness value. A held frame dropped unverified is a spoof.
+        // is the MAC's freshness value. A frame dropped unverified is a spoof.
         const std::uint32_t raw = (now - m.seq) & (proto::seq_modulus - 1u);
         const std::uint32_t tick = raw == proto::seq_modulus - 1u ? now + 1u : now - raw;
-        if (auth_rx_[s == &lead_ ? 0 : 1].hold(f, tick) != 0) {
-          ++auth_.unverified;
-          rejects_.bump(proto::Reject::spoof);
-        }
+        const std::uint8_t dropped = auth_rx_[s == &lead_ ? 0 : 1].hold(f, tick, now, max_frame_age_limit);
+        auth_.unverified += dropped;
+        for (std::uint8_t i = 0; i < dropped; ++i) rejects_.bump(proto::Reject::spoof);
         return;
       }
       accept_state(*s, m, age, now);
@@ -218,17 +230,6 @@ void VehicleNode::handle(const hal::CanFrame& f, std::uint32_t now) noexcept {
     case proto::Kind::status: break;
   }
   ++counters_.ignored;  // the tick comes from the PeriodTick; the rest is for others
-}
-
-void VehicleNode::accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age, std::uint32_t now) noexcept {
-  if (!s.seq.observe(m.seq, now).accepted()) {
-    rejects_.bump(proto::Reject::sequence);
-    return;
-  }
-  s.dev = Deviation{m.dx, m.dy, m.dvx, m.dvy};  // no velocity: read as 0 (at the reference rate)
-  s.tick = now - age;
-  s.heard = true;
-  ++counters_.used;
 }
 
 void VehicleNode::handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept {

@@ -157,8 +157,11 @@ class VehicleNode {
   void read_sensor(std::uint32_t now) noexcept;
   void drain(std::uint32_t now) noexcept;
   void handle(const hal::CanFrame& f, std::uint32_t now) noexcept;
-  void accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age, std::uint32_t now) noexcept;
-  void handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept;  // docs/security.md
+  // Inlined into both callers: the unauthenticated path costs what it did before.
+  [[gnu::always_inline]] inline void accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age,
+                                                  std::uint32_t now) noexcept;
+  // Out of line and cold: authentication off, handle() stays as small as it was.
+  [[gnu::cold, gnu::noinline]] void handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept;  // docs/security.md
   void choose_source(std::uint32_t now) noexcept;
   Deviation blended(const Deviation& target) noexcept;
   [[nodiscard]] Deviation extrapolated(const Stream& s, std::uint32_t now) const noexcept;

@@ -74,22 +74,23 @@ std::uint32_t frame_mac(const AuthConfig& a, const hal::CanFrame& f, std::uint32
   return data_mac(a, f.id, d, tick);
 }
 
-std::uint8_t RxStream::hold(const hal::CanFrame& f, std::uint32_t tick) noexcept {
-  std::size_t victim = 0;
-  bool free_found = false;
-  for (std::size_t i = 0; i < capacity; ++i) {
-    if (!slot_[i].valid) {
-      victim = i;
-      free_found = true;
-      break;
+std::uint8_t RxStream::hold(const hal::CanFrame& f, std::uint32_t tick, std::uint32_t now,
+                            std::uint32_t max_age) noexcept {
+  std::uint8_t dropped = 0;
+  Slot* free_slot = nullptr;
+  for (Slot& s : slot_) {
+    // expired: older than max_age (a sample one tick ahead, now - tick = 2^32 - 1, is not)
+    if (s.valid && now - s.tick > max_age && now - s.tick != 0xFFFFFFFFu) {
+      s.valid = false;
+      ++dropped;
     }
-    if (slot_[i].tick - slot_[victim].tick > 0x80000000u) victim = i;  // strictly older (wrap-safe)
+    if (!s.valid && free_slot == nullptr) free_slot = &s;
   }
-  Slot& s = slot_[victim];
-  for (unsigned i = 0; i < 8; ++i) s.data[i] = f.data[i];
-  s.tick = tick;
-  s.valid = true;
-  return free_found ? 0 : 1;
+  if (free_slot == nullptr) return static_cast<std::uint8_t>(dropped + 1u);  // full: `f` is refused
+  for (unsigned i = 0; i < 8; ++i) free_slot->data[i] = f.data[i];
+  free_slot->tick = tick;
+  free_slot->valid = true;
+  return dropped;
 }
 
 RxStream::Verdict RxStream::check(const AuthConfig& cfg, std::uint32_t data_id, const AuthFields& a) noexcept {

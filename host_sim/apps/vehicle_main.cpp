@@ -211,6 +211,7 @@ int main(int argc, char** argv) {
   vehicle::CanActuator actuator(vid, io);
   vehicle::FormationPort port(fsock, tx_faults(s, id), vid);
   port.set_barrier(!rt);  // lockstep: the node of period k sees the frames of periods < k
+  if (cfg.auth.enabled) port.set_auth(&cfg.auth);  // the lead wait counts verified state only
   vehicle::FrameRouter router(fsock, io, vid, port, sensor);
   fnode::VehicleNode node(cfg, port, sensor, actuator);
   if (node.config_error() != fnode::NodeConfigError::ok) {  // validated above; a guard

@@ -118,7 +118,21 @@ void FormationPort::push(const hal::CanFrame& f) noexcept {
   if (!filters_.empty() && !hal::matches_any(filters_, f)) return;
   const proto::ParsedId p = proto::parse_id(f.id, f.extended);
   if (p.ok() && p.kind == proto::Kind::state_dev && f.len == proto::frame_length(p.kind)) {
-    last_state_seq_[p.node] = static_cast<std::uint8_t>(proto::bits::get_u(proto::bits::load_le(f.data, f.len), 60, 4));
+    const auto seq = static_cast<std::uint8_t>(proto::bits::get_u(proto::bits::load_le(f.data, f.len), 60, 4));
+    if (auth_ == nullptr) {
+      last_state_seq_[p.node] = seq;
+    } else {  // the sample's full tick as the node reconstructs it, from the newest SYNC
+      const std::uint32_t raw = (epoch_ - seq) & (proto::seq_modulus - 1u);
+      (void)auth_rx_[p.node].hold(f, raw == proto::seq_modulus - 1u ? epoch_ + 1u : epoch_ - raw, epoch_,
+                                  proto::seq_modulus / 2u - 1u);  // as the node (fnode::max_frame_age_limit)
+    }
+  } else if (auth_ != nullptr && secoc::is_auth_id(f)) {
+    secoc::AuthFields a;
+    const std::uint8_t n = secoc::auth_node(f);
+    if (secoc::unpack_auth(f, a)) {
+      const auto v = auth_rx_[n].check(*auth_, proto::id_of(proto::Kind::state_dev, n).id, a);
+      if (v.result == secoc::RxStream::Result::verified) last_state_seq_[n] = static_cast<std::uint8_t>(v.tick & 15u);
+    }
   }
   if (barrier_ && !synced_) {
     ++before_start_;

@@ -29,6 +29,7 @@
 #include "hal/linux/socketcan_port.hpp"
 #include "hal/position_sensor.hpp"
 #include "protocol/protocol.hpp"
+#include "protocol/secoc.hpp"
 
 namespace vehicle {
 
@@ -114,6 +115,10 @@ class FormationPort final : public hal::CanPort {
   /// The newest STATE_DEV seen from `node` is of tick - 1 or tick (the lockstep wait for
   /// the lead; it may already be consumed by the node).
   [[nodiscard]] bool has_state_for(std::uint8_t node, std::uint32_t tick) const noexcept;
+  /// Authentication on (docs/security.md): the lead wait counts only STATE_DEV frames whose
+  /// AUTH frame verified (a forged one would end the wait before the genuine pair came).
+  /// `a` must outlive the port; nullptr: off.
+  void set_auth(const secoc::AuthConfig* a) noexcept { auth_ = a; }
   /// Lockstep barrier (docs/simulator.md, "Determinism"): when on, a frame that arrived
   /// after SYNC(k) is kept from the node until period k + 1, so the node of period k sees
   /// exactly the frames sent in periods before k, whatever the processes' scheduling;
@@ -153,6 +158,8 @@ class FormationPort final : public hal::CanPort {
   std::deque<std::pair<std::uint32_t, hal::CanFrame>> held_;  // (due tick, frame)
   std::vector<hal::CanFilter> filters_;
   std::array<std::uint8_t, 64> last_state_seq_{};  // newest STATE_DEV seq per node (0xFF: none)
+  const secoc::AuthConfig* auth_{nullptr};
+  std::array<secoc::RxStream, 64> auth_rx_{};      // with auth_: STATE_DEV awaiting AUTH, per node
   std::uint32_t tick_{0};
   std::uint32_t lost_{0};
   bool overrun_pending_{false};

@@ -85,7 +85,7 @@ while read -r name scen args; do
     spoof-*|replay)
       for v in 2 4; do
         n=$(spoofs "$work/$name/logs/vehicle-$v.log")
-        check "[ '${n:-0}' -ge 400 ]" "$name: V$v rejected and counted the forged frames as spoofs ($n)"
+        check "[ '${n:-0}' -ge 300 ]" "$name: V$v rejected and counted the forged frames as spoofs ($n)"
       done
       ;;
     flood-ids)

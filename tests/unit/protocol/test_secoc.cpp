@@ -141,3 +141,54 @@ TEST(Secoc, MalformedAuthFramesAreRejected) {
   n.id = 0x2BF;
   CHECK(secoc::is_auth_id(n));
 }
+
+TEST(Secoc, RxStreamKeepsTheFirstFramesAndCountsEveryUnauthenticatedOneOnce) {
+  const secoc::AuthConfig a = cfg();
+  const hal::CanFrame genuine = state_frame(1, 5);
+  hal::CanFrame au{};
+  secoc::pack_auth(au, a, 1, genuine, 0x25u);  // tick 0x25: seq 5
+  secoc::AuthFields f;
+  CHECK(secoc::unpack_auth(au, f));
+  secoc::RxStream rx;
+  const std::uint32_t now = 0x26;
+  CHECK_EQUAL(0, rx.hold(genuine, 0x25u, now, 7));
+  // forged frames after it (what arbitration puts between a genuine pair): two fit, the
+  // third is refused (counted), the genuine one stays
+  hal::CanFrame forged = genuine;
+  forged.data[0] ^= 0x55u;
+  CHECK_EQUAL(0, rx.hold(forged, 0x25u, now, 7));
+  CHECK_EQUAL(0, rx.hold(forged, 0x26u, now, 7));
+  CHECK_EQUAL(1, rx.hold(forged, 0x25u, now, 7));
+  CHECK_EQUAL(3, rx.held());
+  // a bad MAC of the right seq: bad_mac, the AUTH frame counted, nothing taken
+  secoc::AuthFields bad = f;
+  bad.mac ^= 1u;
+  secoc::RxStream::Verdict v = rx.check(a, genuine.id, bad);
+  CHECK(v.result == secoc::RxStream::Result::bad_mac);
+  CHECK_EQUAL(1, v.dropped);
+  CHECK_EQUAL(3, rx.held());
+  // an AUTH of a seq nothing held has: orphan
+  secoc::AuthFields other = f;
+  other.seq = 9;
+  v = rx.check(a, genuine.id, other);
+  CHECK(v.result == secoc::RxStream::Result::orphan);
+  CHECK_EQUAL(1, v.dropped);
+  // the genuine AUTH: the genuine payload comes out, the forged frame of the same tick is
+  // dropped (counted), the newer one (tick 0x26) stays for its own AUTH
+  v = rx.check(a, genuine.id, f);
+  CHECK(v.result == secoc::RxStream::Result::verified);
+  CHECK_EQUAL(0x25u, v.tick);
+  CHECK(v.data[0] == genuine.data[0] && v.data[7] == genuine.data[7]);
+  CHECK_EQUAL(1, v.dropped);
+  CHECK_EQUAL(1, rx.held());
+  // the same AUTH again (a replay of the pair's second frame): orphan now
+  CHECK(rx.check(a, genuine.id, f).result == secoc::RxStream::Result::orphan);
+  // a held frame older than max_age when the next one comes expires (counted)
+  CHECK_EQUAL(1, rx.hold(genuine, 0x30u, 0x30u, 7));  // 0x26 is 10 ticks old at 0x30
+  CHECK_EQUAL(1, rx.held());
+  // one tick ahead is not expired
+  secoc::RxStream ahead;
+  CHECK_EQUAL(0, ahead.hold(genuine, 0x31u, 0x30u, 7));
+  CHECK_EQUAL(0, ahead.hold(genuine, 0x30u, 0x30u, 7));
+  CHECK_EQUAL(2, ahead.held());
+}
