@@ -86,7 +86,17 @@ std::uint8_t RxStream::hold(const hal::CanFrame& f, std::uint32_t tick, std::uin
     }
     if (!s.valid && free_slot == nullptr) free_slot = &s;
   }
-  if (free_slot == nullptr) return static_cast<std::uint8_t>(dropped + 1u);  // full: `f` is refused
+  if (free_slot == nullptr) {
+    // Full: the held frame of the oldest tick gives way if it is strictly older than `f`
+    // (the first slot among equals), else `f` is refused. Either way one is dropped.
+    Slot* oldest = &slot_[0];
+    for (Slot& s : slot_) {
+      if (s.tick - oldest->tick > 0x80000000u) oldest = &s;
+    }
+    if (!(oldest->tick - tick > 0x80000000u)) return static_cast<std::uint8_t>(dropped + 1u);
+    free_slot = oldest;
+    ++dropped;
+  }
   for (unsigned i = 0; i < 8; ++i) free_slot->data[i] = f.data[i];
   free_slot->tick = tick;
   free_slot->valid = true;

@@ -102,17 +102,19 @@ struct AuthFields {
 /// Receive side of one authenticated stream (one sender's STATE_DEV): the data frames
 /// not yet verified, waiting for their AUTH frame. Several, because CAN arbitration
 /// puts any STATE_DEV that an attacker queues while the genuine AUTH waits (0x080 + v
-/// beats 0x280 + v) between the genuine pair. The frames held first stay: when all
-/// slots hold frames young enough to be verified, a newer data frame is dropped, not an
-/// older one, so forged frames that follow the genuine one cannot push it out. Forged
-/// frames that come *before* it in the same period, more than `capacity` of them, make
-/// that sample miss its period (a denial of service, as any babbler; never an
-/// acceptance: docs/security.md).
+/// beats 0x280 + v) between the genuine pair. When all slots hold frames young enough to
+/// be verified, the frame of the oldest tick gives way to a strictly newer one, and a
+/// frame of the same or an older tick is refused: forged frames of the genuine sample's
+/// tick that follow it cannot push it out, and forged frames of past ticks (which stay
+/// held when nothing verifies them) cannot block a newer genuine one. What is left, more
+/// than `capacity` forged frames of the same tick before the genuine one, or of a later
+/// tick after it, makes that sample miss its period (a denial of service, as any
+/// babbler; never an acceptance: docs/security.md).
 ///
 /// Contract: hold() and check() are O(capacity) plus one MAC per held frame of the AUTH
 /// frame's seq (normally exactly one); no heap. Counting rule: every frame that is not
 /// authenticated is reported exactly once (`dropped`): a data frame when it is refused
-/// (full), expires (older than `max_age` when the next one comes) or when a sample of the
+/// or gives way (full), expires (older than `max_age` when the next one comes) or when a sample of the
 /// same or a later tick verifies; an AUTH frame when it verifies nothing.
 class RxStream {
  public:
@@ -120,8 +122,8 @@ class RxStream {
 
   /// Keep data frame `f` (8 bytes, the caller checked it) of sample tick `tick`, the
   /// receiver's tick being `now`. Held frames older than `max_age` ticks are dropped
-  /// first. Returns the number of unverified frames dropped (expired ones, and `f`
-  /// itself when every slot is still in use).
+  /// first. Returns the number of unverified frames dropped (expired ones, and, when
+  /// every slot is still in use, the oldest held frame or `f` itself).
   std::uint8_t hold(const hal::CanFrame& f, std::uint32_t tick, std::uint32_t now, std::uint32_t max_age) noexcept;
 
   enum class Result : std::uint8_t { verified, bad_mac, orphan };

@@ -315,6 +315,10 @@ int main(int argc, char** argv) {
             summary.frames(*idx).rejected++;
           } else {
             summary.frames(*idx).formation_tx++;
+            proto::Status m;
+            if (pid.kind == proto::Kind::status && proto::decode(fr, m) == proto::DecodeStatus::ok) {
+              summary.frames(*idx).on_status(m.rejects);  // the vehicle's counters, into summary.json
+            }
           }
         }
       }

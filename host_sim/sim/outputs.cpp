@@ -161,6 +161,13 @@ std::string RunSummary::json() const {
     o << "     \"max_abs_vdot_cmd\": " << num(max_vdot_i_[i]) << ", \"max_abs_omega_cmd\": " << num(max_omega_i_[i]) << ",\n";
     o << "     \"frames\": {\"sensor_tx\": " << f.sensor_tx << ", \"actuator_rx\": " << f.actuator_rx
       << ", \"formation_tx\": " << f.formation_tx << ", \"rejected\": " << f.rejected << ", \"late\": " << f.late << ", \"missed\": " << f.missed << "},\n";
+    // the vehicle's own rejections as its STATUS frames report them (docs/security.md)
+    static constexpr const char* kReasons[6] = {"wrong_length", "unknown_id", "out_of_range", "sequence", "spoof", "stale"};
+    o << "     \"node_rejects\": {";
+    for (std::size_t r = 0; r < f.node_rejects.size(); ++r) {
+      o << (r ? ", " : "") << '"' << kReasons[r] << "\": " << f.node_rejects[r];
+    }
+    o << "},\n";
     o << "     \"died_at\": " << (died_at_[i] ? num(*died_at_[i]) : "null")
       << ", \"died_reason\": " << (died_at_[i] ? quoted(died_why_[i]) : "null") << "}"
       << (i + 1 < s_.vehicles.size() ? "," : "") << "\n";

@@ -4,6 +4,7 @@
 // Column and field meanings are listed in docs/simulator.md.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <optional>
@@ -57,6 +58,20 @@ struct FrameCounts {
   std::uint64_t late{0};          ///< actuator frames of another period than the current one
                                   ///< (realtime: used, the latest command wins; lockstep: dropped)
   std::uint64_t missed{0};        ///< periods that ended without the vehicle's command for them
+  /// The vehicle's own rejection counters (proto::Reject order), rebuilt from its STATUS
+  /// frames on the formation bus (7 bits each: differences mod 128, exact below 128
+  /// rejections of a reason per heartbeat interval); as of its last STATUS.
+  std::array<std::uint64_t, 6> node_rejects{};
+  std::array<std::uint8_t, 6> last_status_rejects{};
+  bool status_seen{false};
+  /// One STATUS of the vehicle (its 7-bit counters).
+  void on_status(const std::array<std::uint8_t, 6>& wire) noexcept {
+    for (std::size_t r = 0; r < wire.size(); ++r) {
+      node_rejects[r] += status_seen ? static_cast<std::uint8_t>((wire[r] - last_status_rejects[r]) & 0x7Fu) : wire[r];
+    }
+    last_status_rejects = wire;
+    status_seen = true;
+  }
 };
 
 /// Accumulates the summary over a run and writes summary.json.

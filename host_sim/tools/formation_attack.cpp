@@ -204,9 +204,13 @@ int main(int argc, char** argv) {
       pollfd pfd{port.fd(), POLLIN, 0};
       if (::poll(&pfd, 1, 100) <= 0) continue;
       hal::CanFrame f;
+      std::optional<std::uint32_t> newest;  // of what queued up: answer only the newest SYNC
       while (port.receive(f) == hal::CanStatus::ok) {
-        const auto k = sync_tick(f);
-        if (!k || (last_sync && *k == *last_sync)) continue;  // a re-sent SYNC: answered already
+        if (const auto k = sync_tick(f)) newest = *k;
+      }
+      {
+        const auto k = newest;
+        if (!k || (last_sync && *k == *last_sync)) continue;  // none, or a re-sent SYNC: answered already
         last_sync = *k;
         ++syncs;
         if (mode == "spoof") {
