@@ -262,6 +262,7 @@ void VehicleNode::handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcep
   }
   for (std::uint8_t i = 0; i < vd.dropped; ++i) rejects_.bump(proto::Reject::spoof);
   if (vd.result != secoc::RxStream::Result::verified) return;
+  ++counters_.used;  // the AUTH frame; its data frame is counted below (used, sequence or stale)
   std::uint32_t age = now - vd.tick;
   if (age == 0xFFFFFFFFu) age = 0;  // one tick ahead (the sender saw the SYNC first), as in handle()
   if (cfg_.check_frame_age && age > cfg_.max_frame_age_ticks) {

@@ -137,6 +137,8 @@ class VehicleNode {
   [[nodiscard]] const NodeCounters& counters() const noexcept { return counters_; }
   /// Authentication statistics (all zero while cfg.auth.enabled is false; docs/security.md).
   [[nodiscard]] const secoc::AuthCounters& auth_counters() const noexcept { return auth_; }
+  /// STATE_DEV frames held for their AUTH frame now (counted as used or as spoofs later).
+  [[nodiscard]] std::size_t auth_held() const noexcept { return auth_rx_[0].held() + auth_rx_[1].held(); }
   [[nodiscard]] const fc::VehicleController& controller() const noexcept { return ctrl_; }
   /// The lead's last accepted deviation (meaningless before the first one).
   [[nodiscard]] const Deviation& lead_deviation() const noexcept { return lead_.dev; }

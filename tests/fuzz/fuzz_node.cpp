@@ -26,6 +26,7 @@
 #include "fuzz_common.hpp"
 #include "hal/fake/fake_bus.hpp"
 #include "node/vehicle_node.hpp"
+#include "protocol/secoc.hpp"
 #include "protocol/protocol.hpp"
 #include "scenario/scenario.hpp"
 #include "vehicle/node_config_builder.hpp"
@@ -92,6 +93,11 @@ void check_grows(const Snapshot& a, const Snapshot& b) {
 }
 
 void check_sent(const hal::CanFrame& f, const fnode::NodeConfig& cfg) {
+  if (cfg.auth.enabled && secoc::is_auth_id(f)) {  // the AUTH frame after STATE_DEV (docs/security.md)
+    secoc::AuthFields a;
+    FUZZ_CHECK(secoc::auth_node(f) == cfg.id && secoc::unpack_auth(f, a));
+    return;
+  }
   const proto::ParsedId p = proto::parse_id(f.id, f.extended);
   FUZZ_CHECK(p.ok());
   FUZZ_CHECK(p.node == cfg.id);
@@ -224,7 +230,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check_grows(before, now);
         std::uint64_t rejected = 0;
         for (std::uint32_t x : now.r) rejected += x;
-        FUZZ_CHECK(static_cast<std::uint64_t>(now.n.rx_frames) == now.n.used + now.n.ignored + rejected);
+        // every frame counted once: used, ignored, rejected, or (authentication on) still
+        // held for its AUTH frame (docs/security.md)
+        FUZZ_CHECK(static_cast<std::uint64_t>(now.n.rx_frames) ==
+                   now.n.used + now.n.ignored + rejected + node.auth_held());
         before = now;
         // what the node sent is well formed (the monitor port now sees only the node's)
         bus.step();

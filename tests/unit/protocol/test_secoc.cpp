@@ -152,13 +152,14 @@ TEST(Secoc, RxStreamKeepsTheFirstFramesAndCountsEveryUnauthenticatedOneOnce) {
   secoc::RxStream rx;
   const std::uint32_t now = 0x26;
   CHECK_EQUAL(0, rx.hold(genuine, 0x25u, now, 7));
-  // forged frames after it (what arbitration puts between a genuine pair): two fit, the
-  // third is refused (counted), the genuine one stays
+  // forged frames after it (what arbitration puts between a genuine pair): two fit, a
+  // third of the same tick is refused (counted), the genuine one stays
   hal::CanFrame forged = genuine;
   forged.data[0] ^= 0x55u;
   CHECK_EQUAL(0, rx.hold(forged, 0x25u, now, 7));
   CHECK_EQUAL(0, rx.hold(forged, 0x26u, now, 7));
   CHECK_EQUAL(1, rx.hold(forged, 0x25u, now, 7));
+  CHECK_EQUAL(1, rx.hold(forged, 0x24u, now, 7));  // an older one too
   CHECK_EQUAL(3, rx.held());
   // a bad MAC of the right seq: bad_mac, the AUTH frame counted, nothing taken
   secoc::AuthFields bad = f;
@@ -183,6 +184,18 @@ TEST(Secoc, RxStreamKeepsTheFirstFramesAndCountsEveryUnauthenticatedOneOnce) {
   CHECK_EQUAL(1, rx.held());
   // the same AUTH again (a replay of the pair's second frame): orphan now
   CHECK(rx.check(a, genuine.id, f).result == secoc::RxStream::Result::orphan);
+  // past forged frames that nothing verified give way to a newer frame
+  secoc::RxStream stuck;
+  for (std::uint32_t t = 0x20; t < 0x23; ++t) CHECK_EQUAL(0, stuck.hold(forged, t, 0x23u, 7));
+  CHECK_EQUAL(1, stuck.hold(genuine, 0x23u, 0x24u, 7));  // 0x20 gives way
+  secoc::AuthFields g23;
+  hal::CanFrame au23{};
+  secoc::pack_auth(au23, a, 1, genuine, 0x23u);
+  CHECK(secoc::unpack_auth(au23, g23));
+  const secoc::RxStream::Verdict v23 = stuck.check(a, genuine.id, g23);
+  CHECK(v23.result == secoc::RxStream::Result::verified);
+  CHECK_EQUAL(2, v23.dropped);  // 0x21, 0x22: older than the verified sample
+  CHECK_EQUAL(0, stuck.held());
   // a held frame older than max_age when the next one comes expires (counted)
   CHECK_EQUAL(1, rx.hold(genuine, 0x30u, 0x30u, 7));  // 0x26 is 10 ticks old at 0x30
   CHECK_EQUAL(1, rx.held());
