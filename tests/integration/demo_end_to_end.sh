@@ -53,7 +53,9 @@ check "cmp '$work/run1/trace.csv' '$work/batch-trace.csv'" "formation-batch give
 # looked for where the processes ran.
 kill_cmd="$src/tests/integration/kill_one_vehicle.sh 3 1.5 {bin}/formation-vehicle {scenario} {id}"
 long=$work/long.toml
-sed 's/^duration = .*/duration = 200.0/' "$scen" >"$long"
+# (the copy names the scenarios' key file by its absolute path: docs/security.md)
+sed -e 's/^duration = .*/duration = 200.0/' \
+    -e "s|^key_file = .*|key_file = \"$src/host_sim/scenarios/keys/formation.key\"|" "$scen" >"$long"
 check "grep -q '^duration = 200.0' '$long'" "long scenario made"
 "$src/host_sim/tools/uml-run" --vcan 2 --timeout 300 -- /bin/sh -c "
   '$demo' '$long' --out '$work/kill' --no-plots --vehicle-cmd '$kill_cmd' >'$work/kill.out' 2>&1

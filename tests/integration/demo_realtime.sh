@@ -22,7 +22,9 @@ fail=0
 check() { if eval "$1"; then echo "ok: $2"; else echo "FAIL: $2"; fail=1; fi; }
 scen=$src/host_sim/scenarios/paper-case4-realtime.toml
 ls_scen=$work/lockstep.toml
-sed 's/^mode = "realtime"/mode = "lockstep"/' "$scen" >"$ls_scen"
+# (the copy names the scenarios' key file by its absolute path: docs/security.md)
+sed -e 's/^mode = "realtime"/mode = "lockstep"/' \
+    -e "s|^key_file = .*|key_file = \"$src/host_sim/scenarios/keys/formation.key\"|" "$scen" >"$ls_scen"
 check "grep -q '^mode = \"lockstep\"' '$ls_scen'" "lockstep twin of the realtime scenario made"
 
 "$demo" "$scen" --out "$work/rt" --no-plots >"$work/rt.out" 2>&1
