@@ -44,6 +44,7 @@
 #include "hal/position_sensor.hpp"
 #include "node/node_config.hpp"
 #include "protocol/messages.hpp"
+#include "protocol/secoc.hpp"
 #include "protocol/seq_tracker.hpp"
 
 namespace fnode {
@@ -134,6 +135,10 @@ class VehicleNode {
   [[nodiscard]] LeadSource source() const noexcept { return source_; }
   [[nodiscard]] const proto::RejectCounters& rejects() const noexcept { return rejects_; }
   [[nodiscard]] const NodeCounters& counters() const noexcept { return counters_; }
+  /// Authentication statistics (all zero while cfg.auth.enabled is false; docs/security.md).
+  [[nodiscard]] const secoc::AuthCounters& auth_counters() const noexcept { return auth_; }
+  /// STATE_DEV frames held for their AUTH frame now (counted as used or as spoofs later).
+  [[nodiscard]] std::size_t auth_held() const noexcept { return auth_rx_[0].held() + auth_rx_[1].held(); }
   [[nodiscard]] const fc::VehicleController& controller() const noexcept { return ctrl_; }
   /// The lead's last accepted deviation (meaningless before the first one).
   [[nodiscard]] const Deviation& lead_deviation() const noexcept { return lead_.dev; }
@@ -157,6 +162,11 @@ class VehicleNode {
   void read_sensor(std::uint32_t now) noexcept;
   void drain(std::uint32_t now) noexcept;
   void handle(const hal::CanFrame& f, std::uint32_t now) noexcept;
+  // Inlined into both callers: the unauthenticated path costs what it did before.
+  [[gnu::always_inline]] inline void accept_state(Stream& s, const proto::StateDev& m, std::uint32_t age,
+                                                  std::uint32_t now) noexcept;
+  // Out of line and cold: authentication off, handle() stays as small as it was.
+  [[gnu::cold, gnu::noinline]] void handle_auth(const hal::CanFrame& f, std::uint32_t now) noexcept;  // docs/security.md
   void choose_source(std::uint32_t now) noexcept;
   [[nodiscard]] Deviation extrapolated(const Stream& s, std::uint32_t now) const noexcept;
   void use_lead(const Deviation& target) noexcept;  ///< in_.lead = target, blended
@@ -183,13 +193,16 @@ class VehicleNode {
   proto::RejectCounters rejects_{};
   NodeCounters counters_{};
   StepReport report_{};
+  secoc::RxStream auth_rx_[2]{};     // authentication: lead's / lead's lead's STATE_DEV awaiting AUTH
+  secoc::AuthCounters auth_{};
 
   // The controller's input, kept as a member and filled in place: the last usable
   // sensor sample (x, y, vx, vy), the lead's deviation the law uses (`lead`: after
   // blending; zero for the reference or the lead's ideal slot), and per period the
   // tick and the slot sample. No per-period copy of a sample or an input struct.
   fc::ControllerInput in_{};
-  hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call)
+  hal::CanFrame rx_frame_{};         // receive buffer (a member, so no frame is zeroed per call);
+                                     // also the AUTH transmit buffer (publish_state)
   hal::CanFrame tx_{};               // STATE_DEV transmit buffer, packed in place each period
   hal::PositionSample rx_sample_{};  // sensor read buffer (likewise)
   Deviation hold_dev_{};
@@ -215,8 +228,10 @@ class VehicleNode {
 
 // RAM of one node object (docs/node.md, "RAM"): controller <= 192 bytes, the slot
 // trajectory's incremental state (176 bytes: what replaced evaluating the reference
-// polynomial every period), two streams, counters, the last report. The HAL objects
-// and the configuration are not included.
-static_assert(sizeof(VehicleNode) <= 928, "VehicleNode must stay within 928 bytes of RAM");
+// polynomial every period), two streams, counters, the last report, and since the
+// authenticated frames (docs/security.md) 2 x 3 held STATE_DEV payloads and the
+// authentication counters (128 bytes). The HAL objects and the configuration are not
+// included.
+static_assert(sizeof(VehicleNode) <= 1056, "VehicleNode must stay within 1056 bytes of RAM");
 
 }  // namespace fnode

@@ -4,16 +4,16 @@
 // io bus only, beside SENSOR_POS / SENSOR_VEL (the node's position and ground velocity,
 // messages.hpp), and never on the formation bus.
 //
-// Identifiers: function codes 10..14 of the 11-bit scheme of ids.hpp (reserved there for
-// extensions; proto::parse_id still reports them as unknown_kind, so a formation node
+// Identifiers: function codes 11..15 of the 11-bit scheme of ids.hpp (reserved there for
+// extensions; code 10 is the AUTH frame of secoc.hpp, so the two never share an identifier; proto::parse_id still reports them as unknown_kind, so a formation node
 // rejects one that reaches it), id = code << 6 | vehicle, vehicle 1..63:
-//   AIR_ATT  (10) world -> vehicle: phi, theta, psi    20 bits each, LSB 2^-17 rad, |x| <= pi
-//   AIR_RATE (11) world -> vehicle: p, q, r            20 bits each, LSB 2^-16 rad/s (+-8)
-//   AIR_VEL  (12) world -> vehicle: u, v, w (air-relative body velocity)
+//   AIR_ATT  (11) world -> vehicle: phi, theta, psi    20 bits each, LSB 2^-17 rad, |x| <= pi
+//   AIR_RATE (12) world -> vehicle: p, q, r            20 bits each, LSB 2^-16 rad/s (+-8)
+//   AIR_VEL  (13) world -> vehicle: u, v, w (air-relative body velocity)
 //                                                      20 bits each, LSB 2^-13 m/s (+-64)
-//   AIR_ALT  (13) world -> vehicle: h 24 bits LSB 2^-10 m (+-8192), horizontal ground speed
+//   AIR_ALT  (14) world -> vehicle: h 24 bits LSB 2^-10 m (+-8192), horizontal ground speed
 //                 18 bits unsigned LSB 2^-12 m/s (0..64), course 18 bits LSB 2^-15 rad (|x| <= pi)
-//   AIR_CTRL (14) vehicle -> world: de, da, dr 15 bits each LSB 2^-14 rad (+-1), throttle
+//   AIR_CTRL (15) vehicle -> world: de, da, dr 15 bits each LSB 2^-14 rad (+-1), throttle
 //                 13 bits unsigned LSB 2^-12 (0..1), reserved 2 bits (0)
 // Every frame is 8 bytes with a 4-bit seq (low bits of the tick of the sample) in bits
 // 60..63; fields from bit 0 in the order listed, little-endian (Intel), as every frame
@@ -37,9 +37,9 @@
 
 namespace proto::air {
 
-enum class Kind : std::uint8_t { attitude = 10, rates = 11, body_vel = 12, alt_track = 13, controls = 14 };
-inline constexpr std::uint8_t first_code = 10;
-inline constexpr std::uint8_t last_code = 14;
+enum class Kind : std::uint8_t { attitude = 11, rates = 12, body_vel = 13, alt_track = 14, controls = 15 };
+inline constexpr std::uint8_t first_code = 11;
+inline constexpr std::uint8_t last_code = 15;
 inline constexpr std::uint8_t frame_length = 8;
 static_assert(first_code > proto::last_function_code, "aircraft frames use the formation protocol's reserved codes");
 static_assert((last_code + 1u) << node_bits <= 0x800u, "identifiers must fit 11 bits");

@@ -26,9 +26,9 @@ PROFILES = {
 
 NODE_BITS = 6
 FUNCTION_CODE = {"SYNC": 1, "STATE_DEV": 2, "STATE_ABS_POS": 3, "STATE_ABS_VEL": 4, "SENSOR_POS": 5,
-                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9,
-                 # the UAV case's io-bus frames (firmware/protocol/aircraft_io.hpp), codes 10..14
-                 "AIR_ATT": 10, "AIR_RATE": 11, "AIR_VEL": 12, "AIR_ALT": 13, "AIR_CTRL": 14}
+                 "SENSOR_VEL": 6, "ACTUATOR": 7, "REF_CHECK": 8, "STATUS": 9, "AUTH": 10,
+                 # the UAV case's io-bus frames (firmware/protocol/aircraft_io.hpp), codes 11..15
+                 "AIR_ATT": 11, "AIR_RATE": 12, "AIR_VEL": 13, "AIR_ALT": 14, "AIR_CTRL": 15}
 # Aircraft frames in metres, seconds and radians whatever the deviation profile.
 PI_CODE = lambda frac: -(-7244019458077122843 // (1 << (61 - frac)))  # ceil(pi 2^frac), aircraft_io.cpp
 MODES = ["init", "normal", "lead_lost", "reference_only", "fault", "safe_stop"]
@@ -117,6 +117,9 @@ def layouts(profile):
                       [Sig("check", 0, 32, False, comment="reference_check() of the sender's configuration"),
                        Sig("version", 32, 8, False, comment="protocol version of the sender"), seq(40)]),
         "STATUS": (8, 200, "Heartbeat: mode, law, faults, rejection counters; bits 62..63 reserved (0)", status),
+        "AUTH": (5, 20, "MAC of the sender's preceding STATE_DEV (docs/security.md); bits 4..7 reserved (0)",
+                 [Sig("seq", 0, 4, False, comment="seq of the STATE_DEV it authenticates"),
+                  Sig("mac", 8, 32, False, comment="low 32 bits of SipHash-2-4(key, data | tick | id | session)")]),
         # aircraft_io.hpp: 100 Hz in the UAV demo; codes beyond the stated ranges are rejected
         "AIR_ATT": (8, 10, "Simulator world -> aircraft: Euler angles (UAV case, io bus)",
                     [Sig(n, 20 * i, 20, True, 17, "rad", f"{n}, |{n}| <= pi", lo=-PI_CODE(17), hi=PI_CODE(17))

@@ -154,3 +154,15 @@ add_test(NAME uav_demo_end_to_end
   COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/uav_demo_end_to_end.sh $<TARGET_FILE_DIR:formation-uav-world>
           $<TARGET_FILE:formation-uav> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/uav_demo_end_to_end)
 set_tests_properties(uav_demo_end_to_end PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
+
+# The demo under attack (docs/security.md, "Attacks"): formation-attack's spoof, replay,
+# flood and babble against the default scenario, with and without authentication, in one
+# User-Mode Linux guest. Without: the issue-12 spoof breaks convergence; with: every
+# attack leaves trace.csv byte-identical to the unattacked run and is counted.
+if(NOT FORMATION_SANITIZE)  # formation-attack is an ASan binary there (it runs inside UML)
+add_test(NAME attack_demo
+  COMMAND /bin/sh ${CMAKE_CURRENT_SOURCE_DIR}/attack_demo.sh $<TARGET_FILE:formation-demo>
+          $<TARGET_FILE:formation-batch> $<TARGET_FILE:formation-attack> ${CMAKE_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/attack_demo)
+set_tests_properties(attack_demo PROPERTIES LABELS "integration;uml;slow" RESOURCE_LOCK vcan TIMEOUT 900)
+endif()
