@@ -43,8 +43,8 @@ MUTANTS = [
     ("luenberger-fed-unlimited-command", CTRL,
      "FlatnessTransform::effective_input(tr, ue, we);", "(void)tr;", T_CTRL),
     ("node-malformed-refcheck-uncounted", NODE,
-     "      if (ds != proto::DecodeStatus::ok) {\n        rejects_.bump(proto::reject_reason(ds));",
-     "      if (ds != proto::DecodeStatus::ok) {\n        (void)ds;", T_NODE),
+     "      const proto::DecodeStatus ds = proto::decode(f, m);\n      if (ds != proto::DecodeStatus::ok) {\n        rejects_.bump(proto::reject_reason(ds));",
+     "      const proto::DecodeStatus ds = proto::decode(f, m);\n      if (ds != proto::DecodeStatus::ok) {\n        (void)ds;", T_NODE),
     # ---- bxCAN driver, more
     ("bxcan-software-lec-counted", BXCAN,
      "if (lec != bxcan::Lec::none && lec != bxcan::Lec::software) {", "if (lec != bxcan::Lec::none) {", T_BXCAN),
@@ -101,14 +101,14 @@ MUTANTS = [
      "} else if (age > cfg_.max_frame_age_ticks) {", "} else if (age >= cfg_.max_frame_age_ticks) {", T_NODE),
     ("node-overrun-uncounted", NODE,
      "      ++counters_.rx_overruns;\n      continue;", "      continue;", T_NODE),
-    ("node-rx-budget-plus-one", NODE, "while (taken < cfg_.rx_budget) {", "while (taken <= cfg_.rx_budget) {", T_NODE),
+    ("node-rx-budget-plus-one", NODE, "while (taken < budget) {", "while (taken <= budget) {", T_NODE),
     ("node-sensor-timeout-off-by-one", NODE,
      "now - last_sample_tick_ > cfg_.sensor_timeout_ticks", "now - last_sample_tick_ >= cfg_.sensor_timeout_ticks",
      T_NODE),
     ("node-saturated-actuator-is-failure", NODE,
      "if (report_.actuator != hal::ActuatorStatus::ok && report_.actuator != hal::ActuatorStatus::saturated) {",
      "if (report_.actuator != hal::ActuatorStatus::ok) {", T_NODE),
-    ("node-missed-tick-not-flagged", NODE, "if (t.missed != 0) report_.faults", "if (t.missed > 1) report_.faults",
+    ("node-missed-tick-not-flagged", NODE, "if (t.missed != 0) faults", "if (t.missed > 1) faults",
      T_NODE),
     # ---- codec, sequence tracker
     ("codec-refcheck-reserved-bit-ignored", CODEC,
@@ -120,7 +120,7 @@ MUTANTS = [
      T_PROTO),
     ("seq-stale-off-by-one", SEQ, "return !has_ || age(now) > limit;", "return !has_ || age(now) >= limit;", T_PROTO),
     # ---- control
-    ("luenberger-innovation-scale", LUEN, "detail::narrow(e, 12);", "detail::narrow(e, 13);", T_CTRL),
+    ("luenberger-innovation-scale", LUEN, "detail::narrow_any(e, 12);", "detail::narrow_any(e, 13);", T_CTRL),
     ("luenberger-l1-shift", LUEN, "rshift_round(mul32x32(c.l1.raw, innov), 18)", "rshift_round(mul32x32(c.l1.raw, innov), 17)",
      T_CTRL),
     # ---- host side: node configuration
