@@ -419,7 +419,7 @@ void secoc_parts() {
     secoc::pack_auth(au, a, 1, d, k);
     sign.add(target::instr_end(t));
     t = target::instr_begin();
-    (void)rx.hold(d, k);
+    (void)rx.hold(d, k, k, 15u);  // tick k, received at k
     secoc::AuthFields f;
     const bool unpacked = secoc::unpack_auth(au, f);
     const secoc::RxStream::Verdict v = rx.check(a, d.id, f);
