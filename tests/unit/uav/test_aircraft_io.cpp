@@ -8,6 +8,7 @@
 
 #include "fixed/host_convert.hpp"
 #include "protocol/aircraft_io.hpp"
+#include "protocol/secoc.hpp"
 
 // CppUTest last: its leak-detector macros must not see the standard headers.
 #include <CppUTest/TestHarness.h>
@@ -40,9 +41,12 @@ TEST(AircraftIo, IdentifiersUseTheReservedCodesAndParseBack) {
     CHECK_FALSE(air::id_of(k, 64).ok);
   }
   CHECK_FALSE(air::parse_id(9u << 6 | 1).ok);
-  CHECK_FALSE(air::parse_id(15u << 6 | 1).ok);
-  CHECK_FALSE(air::parse_id(10u << 6 | 0).ok);
-  CHECK_FALSE(air::parse_id(10u << 6 | 1, true).ok);
+  // code 10 is the formation bus's AUTH frame (secoc.hpp): no aircraft frame shares its identifiers
+  CHECK_FALSE(air::parse_id(std::uint32_t{secoc::auth_function_code} << 6 | 1).ok);
+  CHECK(air::first_code > secoc::auth_function_code);
+  CHECK_FALSE(air::parse_id(16u << 6 | 1).ok);
+  CHECK_FALSE(air::parse_id(11u << 6 | 0).ok);
+  CHECK_FALSE(air::parse_id(11u << 6 | 1, true).ok);
   CHECK(air::encode(air::Attitude{0, 0, {}, {}, {}}).status == proto::EncodeStatus::bad_node);
 }
 
