@@ -15,7 +15,5 @@ if(FORMATION_TARGET)
 endif()
 
 foreach(dir fixed control protocol node autopilot)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})  # a missing module is a configure error, not a silent skip
 endforeach()

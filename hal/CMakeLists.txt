@@ -10,7 +10,5 @@ if(NOT FORMATION_TARGET)
   list(APPEND _hal_dirs linux)
 endif()
 foreach(dir ${_hal_dirs})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})  # a missing module is a configure error, not a silent skip
 endforeach()

@@ -9,7 +9,5 @@ if(FORMATION_FUZZ)  # the fuzz targets need the node configuration builder only
   set(_host_sim_dirs design world scenario vehicle)
 endif()
 foreach(dir ${_host_sim_dirs})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})  # a missing module is a configure error, not a silent skip
 endforeach()

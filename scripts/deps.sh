@@ -10,7 +10,7 @@ FORMATION_PACKAGES=(
   python3 python3-can python3-canmatrix python3-matplotlib python3-numpy python3-distributed
   user-mode-linux kmod iproute2 can-utils
   qemu-system-arm
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-tidy
 )
 
 formation_install_deps() {

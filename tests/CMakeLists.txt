@@ -20,13 +20,22 @@ function(formation_add_test)
 endfunction()
 
 foreach(dir unit integration fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})  # a missing module is a configure error, not a silent skip
 endforeach()
 
 # Golden-vector generator and its host checks (the target images consume its output;
 # see docs/target.md).
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/target/gen/CMakeLists.txt)
-  add_subdirectory(target/gen)
+add_subdirectory(target/gen)
+
+# Static analysis of the target code (the checks and why some are off: .clang-tidy):
+# every firmware/ and hal/ source of the host build, their headers included, zero findings.
+if(NOT FORMATION_SANITIZE AND NOT FORMATION_FUZZ)
+  find_program(FORMATION_RUN_CLANG_TIDY NAMES run-clang-tidy run-clang-tidy-14)
+  if(NOT FORMATION_RUN_CLANG_TIDY)
+    message(FATAL_ERROR "run-clang-tidy not found: install Debian's clang-tidy (scripts/deps.sh does)")
+  endif()
+  file(GLOB_RECURSE _tidy_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/*.cpp ${PROJECT_SOURCE_DIR}/hal/*.cpp)
+  list(FILTER _tidy_sources EXCLUDE REGEX "/firmware/board/")  # cross-built only: not in the host build
+  add_test(NAME clang_tidy COMMAND ${FORMATION_RUN_CLANG_TIDY} -p ${CMAKE_BINARY_DIR} -quiet -j 2 ${_tidy_sources})
+  set_tests_properties(clang_tidy PROPERTIES LABELS "static" TIMEOUT 600)
 endif()

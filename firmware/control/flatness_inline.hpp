@@ -48,7 +48,7 @@ inline constexpr std::array<std::uint16_t, 96> kRsqrtTable = rsqrt_table();
 /// umul32_split's four; UMULL elsewhere. Tested against u * u (TransformSteps.Square).
 [[nodiscard]] constexpr FX_INLINE std::uint64_t usq32_split(std::uint32_t u) noexcept {
   const std::uint32_t uh = u >> 16, ul = u & 0xFFFFu;
-  return (static_cast<std::uint64_t>(uh * uh) << 32) + (static_cast<std::uint64_t>(uh * ul) << 17) + ul * ul;
+  return (static_cast<std::uint64_t>(uh * uh) << 32) + (static_cast<std::uint64_t>(uh * ul) << 17) + static_cast<std::uint64_t>(ul * ul);
 }
 [[nodiscard]] constexpr FX_INLINE std::uint64_t usq32(std::uint32_t u) noexcept {
 #if defined(FX_HAVE_ARMV6M_MUL)

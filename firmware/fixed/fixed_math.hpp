@@ -51,7 +51,7 @@ namespace detail {
   const std::uint32_t ah = a >> 16;
   const std::uint32_t bl = b & 0xFFFFu;
   const std::uint32_t bh = b >> 16;
-  std::uint64_t r = (static_cast<std::uint64_t>(ah * bh) << 32) + al * bl;
+  std::uint64_t r = (static_cast<std::uint64_t>(ah * bh) << 32) + static_cast<std::uint64_t>(al * bl);
   r += static_cast<std::uint64_t>(al * bh) << 16;
   r += static_cast<std::uint64_t>(ah * bl) << 16;
   return r;

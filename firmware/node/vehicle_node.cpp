@@ -506,7 +506,9 @@ const StepReport& VehicleNode::step(const hal::Tick& t) noexcept {
     const bool sensor_timed_out = have_sample_ && now - last_sample_tick_ > cfg_.sensor_timeout_ticks;
     const bool grace = source_ == LeadSource::slot && !lost_;
     proto::Mode mode = proto::Mode::init;
-    if (!have_sample_) {
+    // The chain follows the documented order of the mode checks (docs/node.md); two of its
+    // branches give init on purpose.
+    if (!have_sample_) {  // NOLINT(bugprone-branch-clone)
       mode = proto::Mode::init;
     } else if (sensor_timed_out) {
       mode = proto::Mode::fault;

@@ -49,7 +49,7 @@ bool set_opt(int fd, int level, int name, const void* value, socklen_t len, int&
 
 SocketCanPort::~SocketCanPort() { close(); }
 
-SocketCanPort::SocketCanPort(SocketCanPort&& other) noexcept : CanPort() { *this = static_cast<SocketCanPort&&>(other); }
+SocketCanPort::SocketCanPort(SocketCanPort&& other) noexcept { *this = static_cast<SocketCanPort&&>(other); }
 
 SocketCanPort& SocketCanPort::operator=(SocketCanPort&& other) noexcept {
   if (this == &other) return *this;
@@ -287,7 +287,7 @@ int SocketCanPort::next_raw(unsigned char (&raw)[16], long& len, std::uint32_t& 
       m[i].msg_hdr.msg_control = control[i];
       m[i].msg_hdr.msg_controllen = sizeof control[i];
     }
-    int r;
+    int r = 0;
     do {
       r = ::recvmmsg(fd_, m, rx_batch, MSG_DONTWAIT, nullptr);
     } while (r < 0 && errno == EINTR);
@@ -329,7 +329,7 @@ CanStatus SocketCanPort::send_many(std::span<const CanFrame> frames, std::size_t
       m[valid].msg_hdr.msg_iov = &iov[valid];
       m[valid].msg_hdr.msg_iovlen = 1;
     }
-    int r;
+    int r = 0;
     do {
       r = ::sendmmsg(fd_, m, static_cast<unsigned>(valid), MSG_DONTWAIT);
     } while (r < 0 && errno == EINTR);

@@ -211,8 +211,8 @@ class Mmio {
   constexpr Mmio(std::uintptr_t base, std::uintptr_t ram_base) noexcept : base_(base), ram_(ram_base) {}
   [[nodiscard]] std::uint32_t read(std::uint32_t offset) const noexcept { return *at(base_ + offset); }
   void write(std::uint32_t offset, std::uint32_t value) const noexcept { *at(base_ + offset) = value; }
-  [[nodiscard]] std::uint32_t ram_read(std::uint32_t word) const noexcept { return *at(ram_ + 4u * word); }
-  void ram_write(std::uint32_t word, std::uint32_t value) const noexcept { *at(ram_ + 4u * word) = value; }
+  [[nodiscard]] std::uint32_t ram_read(std::uint32_t word) const noexcept { return *at(ram_ + std::uintptr_t{4} * word); }
+  void ram_write(std::uint32_t word, std::uint32_t value) const noexcept { *at(ram_ + std::uintptr_t{4} * word) = value; }
 
  private:
   [[nodiscard]] static volatile std::uint32_t* at(std::uintptr_t a) noexcept {
