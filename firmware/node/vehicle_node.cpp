@@ -1,7 +1,8 @@
 // VehicleNode: see vehicle_node.hpp and docs/node.md.
 #include "node/vehicle_node.hpp"
 
-#include <new>
+#include <new>  // placement new only (construct in a member, no allocation; no heap: docs/node.md)
+#include <type_traits>
 
 #include "protocol/state_dev.hpp"
 
@@ -373,6 +374,8 @@ inline FX_INLINE void VehicleNode::run_law(std::uint32_t now, std::uint8_t& faul
   // initialises the object directly: no 36-byte output and 64-byte input copied per
   // period).
   in_.tick = now;
+  // Placement new into members (trivially destructible types): no allocation.
+  static_assert(std::is_trivially_destructible_v<fc::SlotSample> && std::is_trivially_destructible_v<fc::ControllerOutput>);
   ::new (static_cast<void*>(&in_.slot)) fc::SlotSample(slot_.sample(now - cfg_.t0_tick));
   const fc::ControllerOutput& out =
       *::new (static_cast<void*>(&report_.control)) fc::ControllerOutput(ctrl_.step(in_));

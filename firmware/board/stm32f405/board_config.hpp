@@ -79,7 +79,8 @@ inline constexpr fnode::NodeConfig kNodeConfig = default_v1();
 static_assert(kNodeConfig.validate() == fnode::NodeConfigError::ok, "the board's node configuration is invalid");
 static_assert(kNodeConfig.controller.rate_hz == 100, "TIM2 runs at the configured control rate");
 
-/// The model vehicle's start (scenario vehicle 1's `initial`): x = 0.02, y = -0.02,
+/// The model vehicle's start (scenario vehicle 1's `initial`; the G474 image parks its
+/// stand-in sensor there): x = 0.02, y = -0.02,
 /// psi = 8 deg, v = 0.47 (Q31.32; cos and sin of 8 deg in Q1.30; Q15.16).
 inline constexpr std::int64_t kX0 = 85899346, kY0 = -85899346;
 inline constexpr std::int32_t kCos0 = 1063292242, kSin0 = 149435979, kV0 = 30802;
